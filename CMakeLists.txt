@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(ogpoe VERSION 0.1.0 LANGUAGES CXX C)
+
+# Online generalized product of GP experts: fixed-memory library, runtime, HAL, simulation.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+# OGPOE_LIB_ONLY: bare-metal builds (cortex-m7) compile lib/ and nothing that needs an OS.
+option(OGPOE_LIB_ONLY "Build only lib/ (bare-metal targets)" OFF)
+option(OGPOE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(OGPOE_BUILD_BENCHMARKS "Build the Google Benchmark benchmarks" ON)
+option(OGPOE_SANITIZE "Sanitizers for every target: address,undefined | thread | empty" "")
+set(OGPOE_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread | empty")
+
+include(OgpoeWarnings)
+include(OgpoeSanitizers)
+
+add_subdirectory(lib)
+
+if(NOT OGPOE_LIB_ONLY)
+  find_package(Threads REQUIRED)
+  foreach(dir hal runtime sim)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+  if(OGPOE_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  endif()
+endif()
+
+include(OgpoeFormat)
+include(OgpoeInstall)

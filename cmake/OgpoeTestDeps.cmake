@@ -1,0 +1,16 @@
+# GoogleTest: the host package, or for cross builds Debian's googletest sources (/usr/src/googletest)
+# built with the cross compiler. Nothing is vendored.
+if(CMAKE_CROSSCOMPILING)
+  if(NOT EXISTS /usr/src/googletest/CMakeLists.txt)
+    message(FATAL_ERROR "cross tests need Debian's googletest sources: apt-get install googletest")
+  endif()
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/_googletest EXCLUDE_FROM_ALL SYSTEM)
+  # googletest >= 1.11 defines the GTest:: aliases itself.
+else()
+  find_package(GTest REQUIRED)
+endif()
+include(GoogleTest)
+if(OGPOE_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
+  find_package(benchmark REQUIRED)
+endif()

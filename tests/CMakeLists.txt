@@ -1,0 +1,41 @@
+# GoogleTest suites (tests/<layer>/test_*.cpp, one executable per file) and benchmarks (tests/bench).
+include(OgpoeTestDeps)
+
+# OBJECT library: the allocator interposer must be linked into every test even if unreferenced.
+add_library(ogpoe_test_support OBJECT support/alloc_counter.cpp)
+target_include_directories(ogpoe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+ogpoe_apply_warnings(ogpoe_test_support)
+
+# ogpoe_add_gtest(<name> SOURCES <files> [LIBS <targets>] [LABELS <labels>] [TIMEOUT <s>])
+function(ogpoe_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ogpoe::lib ogpoe_test_support GTest::gtest_main Threads::Threads ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC
+    OGPOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  ogpoe_apply_warnings(${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+endfunction()
+
+# ogpoe_add_gtest_dir(<label>): every test_*.cpp of the current directory becomes a test program.
+function(ogpoe_add_gtest_dir label)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+  foreach(src IN LISTS tests)
+    get_filename_component(stem ${src} NAME_WE)
+    ogpoe_add_gtest(ogpoe_${label}_${stem} SOURCES ${src} LIBS ${ARG_LIBS} LABELS ${label})
+  endforeach()
+endfunction()
+
+foreach(dir lib hal runtime sim wcet)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(OGPOE_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(bench)
+endif()
