@@ -31,8 +31,11 @@ function(ogpoe_add_gtest_dir label)
   endforeach()
 endfunction()
 
-foreach(dir lib hal runtime sim wcet)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+# Every tests/<layer>/ with a CMakeLists.txt (lib, hal, runtime, ctr, sim, hil, wcet, ...).
+file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS test_dirs)
+  get_filename_component(name ${dir} NAME)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT name STREQUAL "bench")
     add_subdirectory(${dir})
   endif()
 endforeach()
