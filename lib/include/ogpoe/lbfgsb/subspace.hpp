@@ -1,0 +1,242 @@
+// Subspace minimisation over the variables free at the Cauchy point (BLNZ95 §5.1, direct primal
+// method), with the Morales & Nocedal (2011) correction.
+//
+// With Z the n x t selection of the free variables, the reduced model is minimised by
+//   d^u = -B_hat^-1 r^c,   B_hat = Z'BZ = theta I - Z'W M W'Z,                            (5.4)
+//   r^c = Z'(g + theta (x^c - x) - W M c),                                                (5.5)
+// and by Sherman-Morrison-Woodbury
+//   B_hat^-1 = 1/theta I + 1/theta^2 Z'W K^-1 W'Z,  K = M^-1 - 1/theta W'ZZ'W,            (5.10)
+//   K = [ -D - Y'ZZ'Y/theta   L_a' - R_z'   ]
+//       [  L_a - R_z          theta S'AA'S  ]
+// where A selects the active variables, L_a is the strict lower triangle of S'AA'Y and R_z the
+// upper triangle of S'ZZ'Y. K is factored as U' diag(-I, I) U with U block upper triangular
+// (reference routine formk): cost O(t m^2 + m^3), never an n x n or t x t matrix.
+//
+// Morales & Nocedal (2011): instead of truncating the step at the first bound (BLNZ95 eq. 5.8),
+// project x^c + d^u onto the box; keep the projection if it is a descent direction from x_k,
+// otherwise fall back to the truncated step.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "ogpoe/lbfgsb/box.hpp"
+#include "ogpoe/lbfgsb/compact_bfgs.hpp"
+#include "ogpoe/lbfgsb/dense.hpp"
+
+namespace ogpoe::lbfgsb_detail {
+
+template <int N, int M>
+struct SubspaceWork {
+  Eigen::Matrix<double, 2 * M, 2 * M> wn;  // U, the factor of K (upper triangle)
+  Eigen::Matrix<double, 2 * M, 1> wv;      // W'Z d and K^-1 W'Z d
+  Eigen::Matrix<double, 2 * M, 1> mc;      // M c
+  Eigen::Matrix<double, N, 1> r;           // reduced gradient, then the step, free coordinates
+  Eigen::Matrix<double, N, 1> xp;          // Cauchy point backup for the fallback
+};
+
+/// Forms and factors K (eq. 5.10) for the free set index(0 .. nfree-1) and the active set
+/// index(nfree .. N-1). False when K is numerically singular.
+template <int N, int M>
+bool factor_reduced_middle(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<int, N, 1>& index,
+                           int nfree, SubspaceWork<N, M>& w) noexcept {
+  const int col = bfgs.col();
+  const double theta = bfgs.theta();
+  const auto& ws = bfgs.ws();
+  const auto& wy = bfgs.wy();
+  auto& wn = w.wn;
+  for (int a = 0; a < col; ++a) {
+    const int pa = bfgs.column(a);
+    for (int b = a; b < col; ++b) {
+      const int pb = bfgs.column(b);
+      // (1,1): D + Y'ZZ'Y / theta; (2,2): theta S'AA'S.
+      double yzy = 0.0;
+      for (int i = 0; i < nfree; ++i) {
+        const int k = index(i);
+        yzy += wy(k, pa) * wy(k, pb);
+      }
+      double sas = 0.0;
+      for (int i = nfree; i < N; ++i) {
+        const int k = index(i);
+        sas += ws(k, pa) * ws(k, pb);
+      }
+      wn(a, b) = yzy / theta + (a == b ? bfgs.sy(a, a) : 0.0);
+      wn(col + a, col + b) = theta * sas;
+    }
+    // (1,2) block, entry (a, b) = -L_a(b, a) + R_z(b, a).
+    for (int b = 0; b < col; ++b) {
+      const int pb = bfgs.column(b);
+      double sum = 0.0;
+      if (b > a) {
+        for (int i = nfree; i < N; ++i) {
+          const int k = index(i);
+          sum -= ws(k, pb) * wy(k, pa);
+        }
+      } else {
+        for (int i = 0; i < nfree; ++i) {
+          const int k = index(i);
+          sum += ws(k, pb) * wy(k, pa);
+        }
+      }
+      wn(a, col + b) = sum;
+    }
+  }
+  // U = [ L1'  L1^-1 (-L_a' + R_z') ]  with L1 L1' = D + Y'ZZ'Y/theta and
+  //     [ 0    L2'                  ]  L2 L2' = theta S'AA'S + (L1^-1 B)'(L1^-1 B).
+  if (!cholesky_upper(wn, 0, col)) return false;
+  for (int js = col; js < 2 * col; ++js) {
+    for (int i = 0; i < col; ++i) {  // forward substitution with L1 = (upper factor)'
+      double s = wn(i, js);
+      for (int k = 0; k < i; ++k) s -= wn(k, i) * wn(k, js);
+      wn(i, js) = s / wn(i, i);
+    }
+  }
+  for (int is = col; is < 2 * col; ++is) {
+    for (int js = is; js < 2 * col; ++js) {
+      double s = 0.0;
+      for (int k = 0; k < col; ++k) s += wn(k, is) * wn(k, js);
+      wn(is, js) += s;
+    }
+  }
+  return cholesky_upper(wn, col, col);
+}
+
+/// r = -Z'(g + theta (z - x) - W M c) on the free coordinates (eq. 5.5 negated). Reference cmprlb.
+template <int N, int M>
+bool reduced_gradient(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N, 1>& x,
+                      const Eigen::Matrix<double, N, 1>& g, const Eigen::Matrix<double, N, 1>& z,
+                      const Eigen::Matrix<double, 2 * M, 1>& c,
+                      const Eigen::Matrix<int, N, 1>& index, int nfree,
+                      SubspaceWork<N, M>& w) noexcept {
+  const int col = bfgs.col();
+  const double theta = bfgs.theta();
+  for (int i = 0; i < nfree; ++i) {
+    const int k = index(i);
+    w.r(i) = -theta * (z(k) - x(k)) - g(k);
+  }
+  if (!bfgs.times_middle(c, w.mc)) return false;
+  for (int j = 0; j < col; ++j) {
+    const int pj = bfgs.column(j);
+    const double a1 = w.mc(j);
+    const double a2 = theta * w.mc(col + j);
+    for (int i = 0; i < nfree; ++i) {
+      const int k = index(i);
+      w.r(i) += bfgs.wy()(k, pj) * a1 + bfgs.ws()(k, pj) * a2;
+    }
+  }
+  return true;
+}
+
+/// Minimises the model over the free variables starting from the Cauchy point z (modified in
+/// place). w.r holds the reduced gradient from reduced_gradient(). Reference subsm (v3.0).
+template <int N, int M>
+bool subspace_step(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N, 1>& x,
+                   const Eigen::Matrix<double, N, 1>& g, const Eigen::Matrix<double, N, 1>& lower,
+                   const Eigen::Matrix<double, N, 1>& upper, const Eigen::Matrix<int, N, 1>& nbd,
+                   const Eigen::Matrix<int, N, 1>& index, int nfree, SubspaceWork<N, M>& w,
+                   Eigen::Matrix<double, N, 1>& z) noexcept {
+  const int col = bfgs.col();
+  const double theta = bfgs.theta();
+  const auto& ws = bfgs.ws();
+  const auto& wy = bfgs.wy();
+  auto& d = w.r;
+  // wv = W'Z r.
+  for (int j = 0; j < col; ++j) {
+    const int pj = bfgs.column(j);
+    double t1 = 0.0;
+    double t2 = 0.0;
+    for (int i = 0; i < nfree; ++i) {
+      const int k = index(i);
+      t1 += wy(k, pj) * d(i);
+      t2 += ws(k, pj) * d(i);
+    }
+    w.wv(j) = t1;
+    w.wv(col + j) = theta * t2;
+  }
+  // wv = K^-1 wv with K = U' diag(-I, I) U.
+  if (!solve_upper_transposed(w.wn, 0, 2 * col, w.wv, 0)) return false;
+  for (int j = 0; j < col; ++j) w.wv(j) = -w.wv(j);
+  if (!solve_upper(w.wn, 0, 2 * col, w.wv, 0)) return false;
+  // d = (1/theta) r + (1/theta^2) Z'W wv  (eq. 5.10 applied to r).
+  for (int j = 0; j < col; ++j) {
+    const int pj = bfgs.column(j);
+    const double a1 = w.wv(j) / theta;
+    const double a2 = w.wv(col + j);
+    for (int i = 0; i < nfree; ++i) {
+      const int k = index(i);
+      d(i) += wy(k, pj) * a1 + ws(k, pj) * a2;
+    }
+  }
+  d.head(nfree) *= 1.0 / theta;
+
+  // Morales-Nocedal: project z + d onto the box.
+  w.xp = z;
+  bool projected = false;
+  for (int i = 0; i < nfree; ++i) {
+    const int k = index(i);
+    const double xk = z(k) + d(i);
+    switch (nbd(k)) {
+      case kLowerOnly:
+        z(k) = std::fmax(lower(k), xk);
+        projected = projected || z(k) == lower(k);
+        break;
+      case kBoth:
+        z(k) = std::fmin(upper(k), std::fmax(lower(k), xk));
+        projected = projected || z(k) == lower(k) || z(k) == upper(k);
+        break;
+      case kUpperOnly:
+        z(k) = std::fmin(upper(k), xk);
+        projected = projected || z(k) == upper(k);
+        break;
+      default:
+        z(k) = xk;
+        break;
+    }
+  }
+  if (!projected) return true;
+  // Keep the projected point only if it is a descent direction from x_k.
+  double dd = 0.0;
+  for (int i = 0; i < N; ++i) dd += (z(i) - x(i)) * g(i);
+  if (dd <= 0.0) return true;
+  // Otherwise: the truncated step z + alpha d, alpha = max{a <= 1 : feasible} (BLNZ95 eq. 5.8).
+  z = w.xp;
+  double alpha = 1.0;
+  double temp1 = alpha;
+  int ibd = -1;
+  for (int i = 0; i < nfree; ++i) {
+    const int k = index(i);
+    const double dk = d(i);
+    if (nbd(k) == kUnbounded) continue;
+    if (dk < 0.0 && has_lower(nbd(k))) {
+      const double temp2 = lower(k) - z(k);
+      if (temp2 >= 0.0)
+        temp1 = 0.0;
+      else if (dk * alpha < temp2)
+        temp1 = temp2 / dk;
+    } else if (dk > 0.0 && has_upper(nbd(k))) {
+      const double temp2 = upper(k) - z(k);
+      if (temp2 <= 0.0)
+        temp1 = 0.0;
+      else if (dk * alpha > temp2)
+        temp1 = temp2 / dk;
+    }
+    if (temp1 < alpha) {
+      alpha = temp1;
+      ibd = i;
+    }
+  }
+  if (alpha < 1.0 && ibd >= 0) {
+    // Put the blocking variable exactly on its bound.
+    const int k = index(ibd);
+    if (d(ibd) > 0.0) {
+      z(k) = upper(k);
+      d(ibd) = 0.0;
+    } else if (d(ibd) < 0.0) {
+      z(k) = lower(k);
+      d(ibd) = 0.0;
+    }
+  }
+  for (int i = 0; i < nfree; ++i) z(index(i)) += alpha * d(i);
+  return true;
+}
+
+}  // namespace ogpoe::lbfgsb_detail
