@@ -1,0 +1,68 @@
+// What the application (the controller or experiment that uses the learned model) plugs into the
+// RT loop, and the training sample the loop hands to the worker.
+#pragma once
+
+#include <cstdint>
+
+#include "ogpoe/runtime/io.hpp"
+#include "ogpoe/runtime/spsc_ring.hpp"
+
+namespace ogpoe::runtime {
+
+/// One training sample: input x[D] and target y[R] (only the first D / R entries are used).
+struct Sample {
+  double x[kMaxJoints];
+  double y[kMaxOutputs];
+  std::int64_t t_ns;
+};
+
+/// RT loop -> worker. 1024 samples = 1 s at 1 kHz of buffering if the worker stalls.
+using SampleRing = SpscRing<Sample, 1024>;
+
+template <typename Snapshot>
+struct StepInput {
+  std::uint64_t tick;
+  std::int64_t now_ns;
+  const JointState& joints;
+  const TrackerSample& tracker;
+  bool new_tracker_frame;  ///< tracker.frame differs from the previous cycle's
+  const Snapshot* model;   ///< newest model snapshot, nullptr before the first publish
+};
+
+struct StepOutput {
+  JointCommand command;      ///< proposed command (the safety filter runs after this)
+  double mean[kMaxOutputs];  ///< the prediction the application made this cycle (telemetry)
+  double variance[kMaxOutputs];
+  bool has_prediction;
+  bool finished;  ///< true: the application is done -> orderly safe stop (EndOfRun)
+};
+
+/// The application's control step. Called on the RT thread in the Learning state: it must be
+/// bounded, allocation-free and non-blocking.
+template <typename Snapshot>
+class Application {
+ public:
+  virtual ~Application() = default;
+  /// Computes the proposed command (out.command is pre-filled with the previous accepted command).
+  virtual void step(const StepInput<Snapshot>& in, StepOutput& out) noexcept = 0;
+  /// Turns this cycle's measurement into a training sample; false = no sample this cycle.
+  /// Default: x = joint positions, y = tracker position, one sample per new tracker frame.
+  virtual bool make_sample(const StepInput<Snapshot>& in, int input_dim, int output_dim,
+                           Sample& out) noexcept {
+    if (!in.new_tracker_frame || !in.tracker.valid || !in.joints.valid) return false;
+    for (int j = 0; j < input_dim; ++j) out.x[j] = in.joints.position[j];
+    for (int r = 0; r < output_dim; ++r) out.y[r] = in.tracker.position_m[r < 3 ? r : 2];
+    out.t_ns = in.tracker.timestamp_ns;
+    return true;
+  }
+  /// Same mapping, used for the initialisation samples (no model exists then).
+  virtual bool make_init_sample(const JointState& joints, const TrackerSample& tracker,
+                                int input_dim, int output_dim, Sample& out) noexcept {
+    for (int j = 0; j < input_dim; ++j) out.x[j] = joints.position[j];
+    for (int r = 0; r < output_dim; ++r) out.y[r] = tracker.position_m[r < 3 ? r : 2];
+    out.t_ns = tracker.timestamp_ns;
+    return true;
+  }
+};
+
+}  // namespace ogpoe::runtime

@@ -1,0 +1,74 @@
+// Runtime configuration and its text format (documented in docs/runtime.md):
+//
+//   # comment
+//   key = value            one key per line; lists are comma-separated, one entry per joint
+//
+// Unknown keys, duplicate keys, malformed lines and out-of-range values are errors that name the
+// line. Init-only (allocates: parsing uses std::string).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "ogpoe/runtime/init_motion.hpp"
+#include "ogpoe/runtime/io.hpp"
+#include "ogpoe/runtime/safety.hpp"
+
+namespace ogpoe::runtime {
+
+enum class RealtimeMode : std::uint8_t { Enforce, BestEffort };
+
+struct RuntimeConfig {
+  // loop
+  std::uint32_t period_us = 1000;
+  RealtimeMode realtime = RealtimeMode::BestEffort;
+  int rt_priority = 80;  ///< overrides kThreadTable's RT loop priority
+  int rt_cpu = 1;        ///< overrides kThreadTable's RT loop CPU; -1 = no affinity
+  std::uint32_t max_consecutive_overruns = 0;  ///< 0 = never fault on overruns (they are counted)
+  // model / worker
+  int n_init = 50;  ///< samples collected during initialisation (the first batch)
+  int n_new = 10;   ///< samples per later batch
+  std::int64_t init_timeout_ms = 10000;  ///< after N_init samples: time allowed for the first model
+  // joints and initialisation motions
+  int joints = 6;
+  JointKind joint_kind[kMaxJoints] = {JointKind::Translation, JointKind::Translation,
+                                      JointKind::Translation, JointKind::Rotation,
+                                      JointKind::Rotation,    JointKind::Rotation};
+  double home[kMaxJoints] = {};
+  double init_translation_amplitude_mm = 2.5;
+  double init_rotation_amplitude_deg = 5.0;
+  std::int64_t init_dwell_ms = 20;
+  std::uint64_t init_seed = 1;
+  double init_speed_fraction = 0.5;  ///< init approach speed as a fraction of max_rate
+  // safety
+  double min_position[kMaxJoints] = {-1, -1, -1, -10, -10, -10, -1, -1};
+  double max_position[kMaxJoints] = {1, 1, 1, 10, 10, 10, 1, 1};
+  double max_rate[kMaxJoints] = {0.05, 0.05, 0.05, 1, 1, 1, 0.05, 0.05};  ///< [m/s] / [rad/s]
+  LimitAction saturation = LimitAction::Fault;
+  LimitAction rate_limit = LimitAction::Fault;
+  std::int64_t tracker_stale_ms = 50;
+  std::int64_t joint_stale_ms = 20;
+  // files and interfaces ("" = off)
+  std::string checkpoint_dir;
+  double checkpoint_period_s = 60.0;
+  int checkpoint_keep = 3;
+  std::string telemetry_path;
+  std::string operator_socket;
+  std::uint32_t stop_hold_cycles = 100;  ///< cycles of hold output after safe stop before exit
+
+  SafetyLimits safety_limits() const noexcept;
+  InitMotionConfig init_motion() const noexcept;
+};
+
+struct ConfigError {
+  int line = 0;         ///< 1-based; 0 = not tied to a line (e.g. a cross-key check)
+  std::string message;  ///< "line 7: unknown key 'foo'"
+};
+
+/// Parses `text` over the defaults already in `config`. Returns false and fills `error` on the
+/// first error; `config` is then unspecified.
+bool parse_config(const std::string& text, RuntimeConfig& config, ConfigError& error);
+/// Reads and parses a file (an unreadable file is an error with line 0).
+bool load_config_file(const std::string& path, RuntimeConfig& config, ConfigError& error);
+
+}  // namespace ogpoe::runtime

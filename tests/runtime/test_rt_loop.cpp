@@ -1,0 +1,329 @@
+// The RT loop end to end against the loopback plant: lock-step learning, determinism, zero heap
+// allocations on the RT thread over 10^5 cycles, faults, stops, overruns, and a short wall-clock
+// run through the real threads.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include <Eigen/Core>
+
+#include "alloc_counter.hpp"
+#include "ogpoe/runtime/loopback_plant.hpp"
+#include "ogpoe/runtime/rt_loop.hpp"
+#include "ogpoe/runtime/runtime.hpp"
+#include "ogpoe/runtime/worker.hpp"
+#include "runtime_fixture.hpp"
+
+namespace ogpoe::runtime {
+namespace {
+
+using test::FollowApp;
+using test::TestLearner;
+using test::TestSnapshot;
+
+const double kHome[8] = {};
+
+struct LockstepRun {
+  explicit LockstepRun(const RuntimeConfig& cfg)
+      : clock(0),
+        plant(clock, 6, kHome),
+        runtime(cfg, learner, plant, app, [](const std::string&) {}) {
+    std::string err;
+    ok = runtime.init(err);
+  }
+  SimulatedClock clock;
+  LoopbackPlant plant;
+  TestLearner learner;
+  FollowApp app;
+  Runtime<TestLearner> runtime;
+  bool ok = false;
+};
+
+TEST(RtLoopLockstep, InitialisesThenLearnsAndPredictsTheTip) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  ASSERT_TRUE(r.ok);
+  r.runtime.run_lockstep(r.clock, 8000);
+  const RuntimeStatus& st = r.runtime.status();
+  EXPECT_EQ(st.ticks.load(), 8000u);
+  EXPECT_EQ(st.machine.state(), RunState::SafeStop);
+  EXPECT_EQ(st.machine.stop_reason(), Reason::EndOfRun);
+  EXPECT_EQ(st.init_samples.load(), 20u);
+  EXPECT_GT(st.batches.load(), 10u);
+  EXPECT_EQ(st.overruns.load(), 0u) << "simulated time never overruns";
+  EXPECT_EQ(st.samples_dropped.load(), 0u);
+  EXPECT_GT(r.app.predictions_, 1000u);
+  // Transitions: boot -> initialisation -> learning -> safe stop.
+  ASSERT_EQ(st.machine.transitions(), 3u);
+  EXPECT_EQ(st.machine.recent(2).to, RunState::Initialisation);
+  EXPECT_EQ(st.machine.recent(1).to, RunState::Learning);
+  // The learned model predicts the plant's tip within 1 mm near home (the plant is nearly affine).
+  const TestSnapshot* s = r.runtime.snapshots().current();
+  ASSERT_NE(s, nullptr);
+  double q[6] = {1e-3, -1e-3, 5e-4, 0.02, -0.03, 0.01};
+  double p[3];
+  LoopbackPlant::forward(q, 6, p);
+  double m[3];
+  double v[3];
+  ASSERT_TRUE(s->predict(q, m, v));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(m[k], p[k], 1e-3) << k;
+  EXPECT_GT(r.plant.writes(), 7999u);
+}
+
+TEST(RtLoopLockstep, IsDeterministic) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun a(cfg);
+  LockstepRun b(cfg);
+  a.runtime.run_lockstep(a.clock, 6000);
+  b.runtime.run_lockstep(b.clock, 6000);
+  const TestSnapshot* sa = a.runtime.snapshots().current();
+  const TestSnapshot* sb = b.runtime.snapshots().current();
+  ASSERT_NE(sa, nullptr);
+  ASSERT_NE(sb, nullptr);
+  EXPECT_EQ(sa->checksum, sb->checksum);
+  EXPECT_EQ(sa->version, sb->version);
+  EXPECT_EQ(a.plant.last_command().position[0], b.plant.last_command().position[0]);
+}
+
+TEST(RtLoopLockstep, TrackerDropoutFaultsAndHoldsPosition) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  r.runtime.run_lockstep(r.clock, 4000);  // learning by now
+  ASSERT_EQ(r.runtime.status().machine.state(), RunState::SafeStop);
+  // Fresh runtime; drop the tracker in the middle of learning.
+  LockstepRun f(cfg);
+  struct Ctx {
+    LoopbackPlant* plant;
+    SimulatedClock* clock;
+  } ctx{&f.plant, &f.clock};
+  f.clock.set_advance_hook(
+      [](void* c, std::int64_t t) noexcept {
+        auto* x = static_cast<Ctx*>(c);
+        if (t >= 3'000'000'000LL) x->plant->set_tracker_enabled(false);
+      },
+      &ctx);
+  f.runtime.run_lockstep(f.clock, 6000);
+  const RuntimeStatus& st = f.runtime.status();
+  EXPECT_EQ(st.machine.state(), RunState::Fault);
+  EXPECT_EQ(st.machine.stop_reason(), Reason::TrackerStale);
+  const Transition& t = st.machine.recent(0);
+  // The last frame came at most one tracker period (2.5 ms) before 3 s; stale after 50 ms.
+  EXPECT_GE(t.time_ns, 3'047'000'000LL);
+  EXPECT_LE(t.time_ns, 3'051'000'000LL) << "detected within one cycle of the stale limit";
+  // Hold: the commands after the fault are all the same.
+  const double held = f.plant.last_command().position[0];
+  EXPECT_TRUE(std::isfinite(held));
+  EXPECT_EQ(st.ticks.load(), t.tick + 1 + cfg.stop_hold_cycles) << "holds, then exits";
+}
+
+TEST(RtLoopLockstep, NonFiniteApplicationCommandFaults) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  r.app.nan_at_ = 100;
+  r.runtime.run_lockstep(r.clock, 10000);
+  EXPECT_EQ(r.runtime.status().machine.state(), RunState::Fault);
+  EXPECT_EQ(r.runtime.status().machine.stop_reason(), Reason::NonFiniteCommand);
+  EXPECT_TRUE(std::isfinite(r.plant.last_command().position[2])) << "NaN never reaches the plant";
+}
+
+TEST(RtLoopLockstep, ReadErrorFaultsWithIoError) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  struct Ctx {
+    LoopbackPlant* plant;
+  } ctx{&r.plant};
+  r.clock.set_advance_hook(
+      [](void* c, std::int64_t t) noexcept {
+        if (t >= 500'000'000LL) static_cast<Ctx*>(c)->plant->set_fail_reads(true);
+      },
+      &ctx);
+  r.runtime.run_lockstep(r.clock, 10000);
+  EXPECT_EQ(r.runtime.status().machine.stop_reason(), Reason::IoError);
+  EXPECT_GT(r.runtime.status().io_errors.load(), 0u);
+}
+
+TEST(RtLoopLockstep, NoModelAfterInitialisationFaults) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  r.app.poison_init_ = true;  // NaN targets: the learner refuses the batch
+  r.runtime.run_lockstep(r.clock, 20000);
+  EXPECT_EQ(r.runtime.status().machine.stop_reason(), Reason::NoModelAfterInit);
+  EXPECT_EQ(r.runtime.status().train_failures.load(), 1u);
+  EXPECT_EQ(r.runtime.status().batches.load(), 0u);
+}
+
+TEST(RtLoopLockstep, ApplicationFinishEndsTheRunInSafeStop) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  r.app.finish_after_ = 500;
+  r.runtime.run_lockstep(r.clock, 0);
+  EXPECT_EQ(r.runtime.status().machine.state(), RunState::SafeStop);
+  EXPECT_EQ(r.runtime.status().machine.stop_reason(), Reason::EndOfRun);
+  EXPECT_EQ(r.app.learning_ticks_, 500u);
+}
+
+TEST(RtLoopLockstep, OperatorStopRequest) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  struct Ctx {
+    Runtime<TestLearner>* rt;
+  } ctx{&r.runtime};
+  r.clock.set_advance_hook(
+      [](void* c, std::int64_t t) noexcept {
+        if (t >= 1'000'000'000LL) static_cast<Ctx*>(c)->rt->request_stop();
+      },
+      &ctx);
+  r.runtime.run_lockstep(r.clock, 0);
+  EXPECT_EQ(r.runtime.status().machine.stop_reason(), Reason::OperatorStop);
+  EXPECT_EQ(r.runtime.status().machine.recent(0).time_ns / 1000000, 1000);
+}
+
+TEST(RtLoopLockstep, OverrunsAreCountedAndSkippedNeverQueued) {
+  RuntimeConfig cfg = test::test_config();
+  LockstepRun r(cfg);
+  // Every 100th cycle "takes" 3.5 periods: 3 deadlines are missed and skipped each time.
+  struct Ctx {
+    SimulatedClock* clock;
+    int n = 0;
+  } ctx{&r.clock};
+  r.clock.set_advance_hook(
+      [](void* c, std::int64_t) noexcept {
+        auto* x = static_cast<Ctx*>(c);
+        if (++x->n % 100 == 50) x->clock->advance_ns(3'500'000);
+      },
+      &ctx);
+  r.runtime.run_lockstep(r.clock, 1000);
+  const RuntimeStatus& st = r.runtime.status();
+  EXPECT_EQ(st.overruns.load(), 30u);
+  EXPECT_EQ(st.ticks.load(), 1000u);
+  EXPECT_GE(st.timing[Stage::WakeLatency].max_ns(), 3'500'000);
+  // The deadlines stay on the period grid: skipped, not shifted. The last (undelayed) wake-up is
+  // exactly (ticks - 1 + skipped) periods after the first deadline.
+  const std::int64_t start = st.loop_start_ns.load();
+  EXPECT_EQ(st.last_wake_ns.load() - start, (999 + 30) * 1'000'000LL);
+}
+
+TEST(RtLoopLockstep, ConsecutiveOverrunLimitFaults) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.max_consecutive_overruns = 3;
+  LockstepRun r(cfg);
+  struct Ctx {
+    SimulatedClock* clock;
+    int n = 0;
+  } ctx{&r.clock};
+  r.clock.set_advance_hook(
+      [](void* c, std::int64_t) noexcept {
+        auto* x = static_cast<Ctx*>(c);
+        if (++x->n > 200) x->clock->advance_ns(1'500'000);
+      },
+      &ctx);
+  r.runtime.run_lockstep(r.clock, 1000);
+  EXPECT_EQ(r.runtime.status().machine.stop_reason(), Reason::TooManyOverruns);
+}
+
+// Zero heap allocations on the RT thread across 10^5 cycles, with the worker training
+// concurrently on its own thread (its allocations are its own and not counted).
+TEST(RtLoopAllocation, ZeroAllocationsOverOneHundredThousandCycles) {
+  OGPOE_REQUIRE_ALLOC_COUNTING();
+  RuntimeConfig cfg = test::test_config();
+  cfg.init_timeout_ms = 100000;
+  SimulatedClock clock(0);
+  LoopbackPlant plant(clock, 6, kHome);
+  TestLearner learner;
+  FollowApp app;
+  RuntimeStatus status;
+  SampleRing samples;
+  SnapshotBuffer<TestSnapshot> snapshots;
+  TelemetryRing telemetry;
+  MonotonicClock worker_clock;
+  WorkerConfig wc;
+  wc.n_init = cfg.n_init;
+  wc.n_new = cfg.n_new;
+  TrainingWorker<TestLearner> worker(learner, samples, snapshots, status, worker_clock, wc);
+  std::atomic<bool> stop{false};
+  std::thread trainer([&] { worker.run(stop); });
+  std::thread logger([&] {
+    TelemetryRecord rec;
+    while (!stop.load()) {
+      while (telemetry.pop(rec)) {
+      }
+      std::this_thread::yield();
+    }
+  });
+  std::atomic<bool> no_signal{false};
+  RtLoop<TestLearner>::Parts parts{clock,     plant,  app,        samples,
+                                   snapshots, status, &telemetry, &no_signal};
+  RtLoop<TestLearner> loop(parts, cfg);
+  std::uint64_t allocations = 0;
+  {
+    ogpoe::test::AllocationScope scope;
+    Eigen::internal::set_is_malloc_allowed(false);
+    loop.run(100000);
+    Eigen::internal::set_is_malloc_allowed(true);
+    allocations = scope.count();
+  }
+  stop.store(true);
+  trainer.join();
+  logger.join();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(loop.ticks(), 100000u);
+  EXPECT_EQ(status.machine.stop_reason(), Reason::EndOfRun);
+  EXPECT_GT(status.batches.load(), 10u) << "the worker trained while the loop ran";
+  EXPECT_GT(app.predictions_, 0u);
+}
+
+// The same with the real monotonic clock and real sleeps (10^4 cycles at 100 us).
+TEST(RtLoopAllocation, ZeroAllocationsWithTheMonotonicClock) {
+  OGPOE_REQUIRE_ALLOC_COUNTING();
+  RuntimeConfig cfg = test::test_config();
+  cfg.period_us = 100;
+  cfg.tracker_stale_ms = 10000;
+  cfg.joint_stale_ms = 10000;
+  cfg.init_timeout_ms = 100000;
+  MonotonicClock clock;
+  LoopbackPlant plant(clock, 6, kHome);
+  TestLearner learner;
+  FollowApp app;
+  RuntimeStatus status;
+  SampleRing samples;
+  SnapshotBuffer<TestSnapshot> snapshots;
+  RtLoop<TestLearner>::Parts parts{clock, plant, app, samples, snapshots, status, nullptr, nullptr};
+  RtLoop<TestLearner> loop(parts, cfg);
+  ogpoe::test::AllocationScope scope;
+  loop.run(10000);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(loop.ticks(), 10000u);
+}
+
+// Wall-clock run through the real threads (best-effort realtime), with telemetry.
+TEST(RuntimeRealtime, ShortRunThroughTheThreadTable) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.tracker_stale_ms = 1000;  // a shared CI machine can stall the loop for a few ms
+  cfg.joint_stale_ms = 1000;
+  cfg.init_timeout_ms = 5000;
+  const std::string tlm = ::testing::TempDir() + "ogpoe_rt_short.tlm";
+  cfg.telemetry_path = tlm;
+  MonotonicClock clock;
+  LoopbackPlant plant(clock, 6, kHome);
+  TestLearner learner;
+  FollowApp app;
+  std::vector<std::string> logs;
+  Runtime<TestLearner> rt(cfg, learner, plant, app,
+                          [&logs](const std::string& m) { logs.push_back(m); });
+  std::string err;
+  ASSERT_TRUE(rt.init(err)) << err;
+  ASSERT_EQ(rt.run_realtime(1500, false), 0);
+  const RuntimeStatus& st = rt.status();
+  EXPECT_EQ(st.ticks.load(), 1500u);
+  EXPECT_EQ(st.machine.stop_reason(), Reason::EndOfRun);
+  EXPECT_EQ(st.timing[Stage::WakeLatency].count(), 1500u);
+  EXPECT_GT(st.init_samples.load(), 0u);
+  EXPECT_EQ(rt.telemetry().written(), 1500u - st.telemetry_dropped.load());
+  EXPECT_EQ(st.telemetry_dropped.load(), 0u);
+  for (const std::string& m : logs) std::printf("runtime: %s\n", m.c_str());
+}
+
+}  // namespace
+}  // namespace ogpoe::runtime
