@@ -153,6 +153,7 @@ bool NdiTrackerClient::parse_phsr(const Reply& r) noexcept {
 }
 
 void NdiTrackerClient::on_reply(const Reply& r) noexcept {
+  if (state_ == TrackerState::Stopping && r.kind == Reply::Kind::Binary) return;  // BX in flight
   if (!waiting_) {
     ++counters_.bad_replies;  // unsolicited (e.g. a late reply after a timeout)
     return;
