@@ -10,7 +10,6 @@ target_compile_features(ogpoe_runtime PUBLIC cxx_std_17)
 ogpoe_apply_warnings(ogpoe_runtime STRICT)
 
 # Operator view and telemetry decoder.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/opview.cpp)
 add_executable(ogpoe_opview tools/opview.cpp)
 target_link_libraries(ogpoe_opview PRIVATE ogpoe::runtime)
 ogpoe_apply_warnings(ogpoe_opview STRICT)
@@ -23,4 +22,3 @@ ogpoe_apply_warnings(ogpoe_telemetry_decode STRICT)
 add_executable(ogpoe_runtime_latency bench/latency_bench.cpp)
 target_link_libraries(ogpoe_runtime_latency PRIVATE ogpoe::runtime)
 ogpoe_apply_warnings(ogpoe_runtime_latency STRICT)
-endif()

@@ -21,6 +21,8 @@ namespace ogpoe::runtime {
 template <int D, int R, std::size_t PayloadDoubles = 0>
 class RlsLearner {
   static constexpr int F = D + 1;  // features: x and a bias
+  static constexpr std::size_t kF = static_cast<std::size_t>(F);
+  static constexpr std::size_t kRows = static_cast<std::size_t>(R);
 
  public:
   static constexpr int kInputDim = D;
@@ -28,15 +30,15 @@ class RlsLearner {
 
   struct Snapshot {
     std::uint64_t version;  ///< number of batches the model had absorbed (0 = no model)
-    double weights[R][F];
-    double covariance[F][F];
+    double weights[kRows][kF];
+    double covariance[kF][kF];
     double noise_var;
     double payload[PayloadDoubles + 1];  ///< payload[i] = payload_value(version, i)
     std::uint64_t checksum;              ///< word hash of everything above
 
     bool predict(const double* x, double* mean, double* variance) const noexcept {
       if (version == 0) return false;
-      double phi[F];
+      double phi[kF];
       for (int i = 0; i < D; ++i) phi[i] = x[i];
       phi[D] = 1.0;
       double quad = 0.0;
@@ -149,8 +151,8 @@ class RlsLearner {
 
  private:
   static constexpr std::size_t kSerializedSize =
-      3 * sizeof(std::uint32_t) + 2 * sizeof(std::uint64_t) + sizeof(double) * R * F +
-      sizeof(double) * F * F + sizeof(double) + 4;
+      3 * sizeof(std::uint32_t) + 2 * sizeof(std::uint64_t) + sizeof(double) * kRows * kF +
+      sizeof(double) * kF * kF + sizeof(double) + 4;
   static void put(std::uint8_t*& p, const void* src, std::size_t n) noexcept {
     std::memcpy(p, src, n);
     p += n;
@@ -161,10 +163,10 @@ class RlsLearner {
   }
 
   void update(const double* x, const double* y) noexcept {
-    double phi[F];
+    double phi[kF];
     for (int i = 0; i < D; ++i) phi[i] = x[i];
     phi[D] = 1.0;
-    double pphi[F];
+    double pphi[kF];
     double denom = 1.0;
     for (int i = 0; i < F; ++i) {
       double s = 0.0;
@@ -188,8 +190,8 @@ class RlsLearner {
     if (!(noise_var_ > initial_noise_var_)) noise_var_ = initial_noise_var_;
   }
 
-  double w_[R][F] = {};
-  double p_[F][F] = {};
+  double w_[kRows][kF] = {};
+  double p_[kF][kF] = {};
   double noise_var_ = 0.0;
   double initial_noise_var_;
   std::uint64_t version_ = 0;
