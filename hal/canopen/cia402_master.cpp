@@ -193,6 +193,7 @@ void Cia402Master::start() noexcept {
     sdo_[j] = {};
     state_entered_ns_[j] = now;
     last_state_[j] = Cia402State::Unknown;
+    reset_sent_ns_[j] = 0;
   }
   phase_started_ns_ = now;
   state_ = MasterState::Configuring;
@@ -259,6 +260,11 @@ void Cia402Master::handle(const CanFrame& f) noexcept {
       joints_[j].error_register = m.error_register;
       ++joints_[j].emcy_count;
       ++counters_.emcy_received;
+      // The statusword may report the fault a frame before the EMCY arrives: complete the
+      // latched cause with the first error code of the faulted joint.
+      if (state_ == MasterState::Faulted && fault_.cause == FaultCause::DriveFault &&
+          fault_.joint == j && fault_.emcy_code == 0 && m.emcy_code != 0)
+        fault_.emcy_code = m.emcy_code;
       return;
     case MessageKind::SdoReply: {
       if (j >= kMaxJoints || !sdo_[j].waiting) break;
@@ -396,13 +402,17 @@ void Cia402Master::cycle() noexcept {
         std::uint16_t c = controlword_towards_enabled(js.state);
         if (js.state == Cia402State::Fault) {
           // Fault reset acts on the rising edge of bit 7: alternate 0x0000 / 0x0080.
-          if (last_cw_[j] == cw::kFaultReset) {
+          // After a reset, wait for a statusword produced after it (the TPDO path may lag
+          // several cycles) before counting another attempt.
+          const std::uint64_t holdoff_ns = 10ULL * config_.sync_period_us * 1000ULL;
+          if (last_cw_[j] == cw::kFaultReset || now - reset_sent_ns_[j] < holdoff_ns) {
             c = cw::kDisableVoltage;
           } else if (js.fault_resets >= config_.max_fault_resets) {
             enter_fault(FaultCause::DriveFault, j, now);
             break;
           } else {
             ++js.fault_resets;
+            reset_sent_ns_[j] = now;
             state_entered_ns_[j] = now;
           }
         }

@@ -414,6 +414,10 @@ void SimCia402Drive::on_frame(const hal::CanFrame& f, std::uint64_t now_ns,
       return;
     }
     case co::MessageKind::Sync:
+      if (emcy_pending_) {  // a real drive signals the fault before its next TPDO
+        emcy_pending_ = false;
+        emit(bus, co::make_emcy(p_.node_id, pending_emcy_, pending_emcy_ != 0 ? 0x01 : 0x00));
+      }
       if (nmt_ == NmtState::Operational) on_sync(now_ns, bus);
       return;
     case co::MessageKind::Rpdo1:

@@ -195,3 +195,27 @@ TEST(Cia402Robustness, LostFramesDuringConfigurationAreRetried) {
   EXPECT_TRUE(rig.run_until([&] { return rig.master.running(); }, 3000));
   EXPECT_GT(rig.master.counters().sdo_retries, 0u);
 }
+
+TEST(Cia402Robustness, FaultResetSurvivesASlowStatusPath) {
+  // The drives answer only every third SYNC period (a loaded bus or an emulated guest): the
+  // master must not burn its fault-reset attempts on stale statuswords.
+  Cia402Rig rig;
+  rig.config.pdo_timeout_ms = 1000;
+  ASSERT_TRUE(rig.init());
+  auto slow_step = [&](int k) {
+    rig.master.cycle();
+    if (k % 3 == 0) rig.drives.poll(*rig.drive_port, rig.clock.now_ns());
+    rig.clock.advance_ns(1000000);
+  };
+  rig.master.start();
+  int k = 0;
+  for (; k < 6000 && !rig.master.running(); ++k) slow_step(k);
+  ASSERT_TRUE(rig.master.running()) << ogpoe::hal::canopen::to_string(rig.master.fault().cause);
+  rig.drives.drive(2).inject_fault(0x2310);
+  for (int i = 0; i < 100 && rig.master.state() != co::MasterState::Faulted; ++i) slow_step(k++);
+  ASSERT_EQ(rig.master.fault().cause, co::FaultCause::DriveFault);
+  rig.master.fault_reset();
+  for (int i = 0; i < 6000 && !rig.master.running(); ++i) slow_step(k++);
+  EXPECT_TRUE(rig.master.running()) << co::to_string(rig.master.fault().cause);
+  EXPECT_EQ(rig.master.joint(2).fault_resets, 1);
+}

@@ -1,0 +1,27 @@
+# HIL: the CiA 402 master, six simulated drives and the NDI tracker over a real kernel's
+# SocketCAN (vcan0) and pty, inside a qemu guest booting Debian's PREEMPT_RT kernel
+# (scripts/hil/run.sh). The guest programs are plain, statically linked mains.
+#
+# Extending the payload (e.g. the runtime loop, issue 7): add the target to OGPOE_HIL_PAYLOAD
+# and a `step <name> ./<binary> ...` line to tests/hil/guest/steps.sh.
+set(OGPOE_HIL_PAYLOAD ogpoe_hil_master ogpoe_hil_drives ogpoe_hil_tracker ogpoe_hil_candump_check)
+
+foreach(prog IN ITEMS master drives tracker candump_check)
+  add_executable(ogpoe_hil_${prog} hil_${prog}.cpp)
+  target_link_libraries(ogpoe_hil_${prog} PRIVATE ogpoe::hal ogpoe::sim_devices)
+  ogpoe_apply_warnings(ogpoe_hil_${prog})
+  # Static: the guest is a busybox initramfs without a C++ runtime.
+  target_link_options(ogpoe_hil_${prog} PRIVATE -static)
+endforeach()
+
+set(_hil_bins "")
+foreach(t IN LISTS OGPOE_HIL_PAYLOAD)
+  list(APPEND _hil_bins $<TARGET_FILE:${t}>)
+endforeach()
+add_test(NAME hil_qemu_vcan
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/hil/run.sh
+          --scratch ${CMAKE_BINARY_DIR}/hil-scratch
+          --steps ${CMAKE_CURRENT_SOURCE_DIR}/guest/steps.sh
+          ${_hil_bins})
+# Skipped (77) when qemu or a Debian package is unavailable, with the reason printed.
+set_tests_properties(hil_qemu_vcan PROPERTIES LABELS hil TIMEOUT 180 SKIP_RETURN_CODE 77)
