@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/un.h>
 #include <time.h>
 #include <unistd.h>
@@ -179,6 +180,10 @@ bool operator_request(const std::string& path, const std::string& request, std::
     error = std::string("socket: ") + std::strerror(errno);
     return false;
   }
+  timeval tv{};
+  tv.tv_sec = 2;  // a runtime that stopped serving must not hang the operator's terminal
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
   if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
     error = "cannot connect to '" + path + "': " + std::strerror(errno) +
             " (is the runtime running with operator_socket set?)";
@@ -196,7 +201,12 @@ bool operator_request(const std::string& path, const std::string& request, std::
   for (;;) {
     const ssize_t n = ::read(fd, buf, sizeof(buf));
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
+    if (n < 0) {
+      error = "no reply from '" + path + "': " + std::strerror(errno);
+      ::close(fd);
+      return false;
+    }
+    if (n == 0) break;
     reply.append(buf, static_cast<std::size_t>(n));
   }
   ::close(fd);

@@ -165,6 +165,7 @@ class Runtime {
     pthread_join(trainer, nullptr);
     if (have_logger) pthread_join(logger, nullptr);
     if (have_op) pthread_join(op, nullptr);
+    if (operator_) operator_->close();  // the link lives as long as the loop
     if (telemetry_ring_) telemetry_.drain(*telemetry_ring_);
     telemetry_.close();
     if (handle_signals) remove_stop_signal_handlers();
