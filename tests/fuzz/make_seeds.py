@@ -1,0 +1,78 @@
+#!/usr/bin/python3
+"""Writes the seed inputs of the fuzz corpus (tests/fuzz/corpus/<target>/seed_*).
+
+Seeds are valid protocol traffic, so libFuzzer starts from deep parser states. Crash inputs
+found later are added next to them (crash-*, kept forever as regression cases).
+Run: /usr/bin/python3 tests/fuzz/make_seeds.py
+"""
+import os
+import struct
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def crc16(data: bytes, crc: int = 0) -> int:
+    """CRC-16 of the NDI API (poly 0xA001 reflected, init 0)."""
+    for b in data:
+        crc ^= b
+        for _ in range(8):
+            crc = (crc >> 1) ^ 0xA001 if crc & 1 else crc >> 1
+    return crc
+
+
+def ascii_reply(text: str) -> bytes:
+    b = text.encode()
+    return b + b"%04X\r" % crc16(b)
+
+
+def bx(handles, system_status=0) -> bytes:
+    body = bytes([len(handles)])
+    for h, status, xf, port, frame in handles:
+        body += bytes([h, status])
+        if status == 1:
+            body += struct.pack("<8f", *xf)
+        if status != 4:
+            body += struct.pack("<II", port, frame)
+    body += struct.pack("<H", system_status)
+    head = b"\xc4\xa5" + struct.pack("<H", len(body))
+    return head + struct.pack("<H", crc16(head)) + body + struct.pack("<H", crc16(body))
+
+
+def rec(can_id, data=b"", flags=0, length=None) -> bytes:
+    n = len(data) if length is None else length
+    return struct.pack("<IBB", can_id, flags, n) + data.ljust(8, b"\0")
+
+
+def write(target, name, blob):
+    d = os.path.join(HERE, "corpus", target)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(blob)
+
+
+valid = (0x0A, 1, (1, 0, 0, 0, 10.0, -5.0, -300.0, 0.3), 0x31, 42)
+missing = (0x0B, 2, None, 0x71, 42)
+disabled = (0x0C, 4, None, 0, 0)
+write("ndi_parser", "seed_bx_one_tool", b"\x07" + bx([valid]))
+write("ndi_parser", "seed_bx_three_tools", b"\x01" + bx([valid, missing, disabled], 2))
+write("ndi_parser", "seed_bringup_replies",
+      b"\x3f" + ascii_reply("OKAY") + ascii_reply("010A001") + ascii_reply("OKAY") +
+      ascii_reply("010A011") + ascii_reply("OKAY") + ascii_reply("OKAY") + bx([valid]))
+write("ndi_parser", "seed_error_reply", b"\x05" + ascii_reply("ERROR0C"))
+write("ndi_parser", "seed_garbage_then_bx", b"\x02\xc4\xa5\x10\x00\x99junk\r" + bx([valid]))
+
+nodes = range(1, 7)
+boot = b"".join(rec(0x700 + n, b"\x00") for n in nodes)
+acks = b"".join(rec(0x580 + n, bytes([0x60, 0x17, 0x10, 0]) + b"\0" * 4) for n in nodes)
+hb_op = b"".join(rec(0x700 + n, b"\x05") for n in nodes)
+tpdo = b"".join(rec(0x180 + n, struct.pack("<Hi", 0x0250, 1000 * n)) for n in nodes)
+write("canopen", "seed_bringup", boot + acks + hb_op + tpdo)
+write("canopen", "seed_master_traffic",
+      rec(0x000, b"\x01\x00") + rec(0x080) + rec(0x203, struct.pack("<Hi", 0x000F, -5)) +
+      rec(0x603, bytes([0x2F, 0x60, 0x60, 0, 8, 0, 0, 0])) +
+      rec(0x603, bytes([0x40, 0x41, 0x60, 0, 0, 0, 0, 0])))
+write("canopen", "seed_faults",
+      rec(0x083, struct.pack("<HB5s", 0x2310, 1, b"")) +
+      rec(0x183, struct.pack("<Hi", 0x0218, 7)) +
+      rec(0x583, bytes([0x80, 0x60, 0x60, 0]) + struct.pack("<I", 0x06090030)) +
+      rec(0x20000040, b"\0" * 8, flags=0x80) + rec(0x181, b"\1\2\3", length=12))

@@ -1,0 +1,60 @@
+// Replays every file of the fuzz corpus (seeds and every crash/regression input found by
+// scripts/fuzz.sh) through the fuzz targets, built with gcc as ordinary code: a fixed bug
+// stays fixed. The targets abort() on a violated property, so a regression fails this test.
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+int ogpoe_fuzz_ndi_parser(const std::uint8_t* data, std::size_t size) noexcept;
+int ogpoe_fuzz_canopen(const std::uint8_t* data, std::size_t size) noexcept;
+
+namespace {
+std::vector<std::string> files_in(const std::string& dir) {
+  std::vector<std::string> out;
+  if (DIR* d = opendir(dir.c_str())) {
+    while (dirent* e = readdir(d))
+      if (e->d_name[0] != '.') out.push_back(dir + "/" + e->d_name);
+    closedir(d);
+  }
+  return out;
+}
+std::vector<std::uint8_t> read_all(const std::string& path) {
+  std::vector<std::uint8_t> buf;
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    std::uint8_t tmp[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(tmp, 1, sizeof(tmp), f)) > 0) buf.insert(buf.end(), tmp, tmp + n);
+    std::fclose(f);
+  }
+  return buf;
+}
+template <typename F>
+std::size_t replay(const char* target, F fn) {
+  const std::vector<std::string> files =
+      files_in(std::string(OGPOE_SOURCE_DIR) + "/tests/fuzz/corpus/" + target);
+  for (const std::string& p : files) {
+    SCOPED_TRACE(p);
+    const std::vector<std::uint8_t> data = read_all(p);
+    EXPECT_EQ(fn(data.data(), data.size()), 0);
+  }
+  return files.size();
+}
+}  // namespace
+
+TEST(FuzzCorpus, NdiParser) {
+  EXPECT_GE(replay("ndi_parser", ogpoe_fuzz_ndi_parser), 4u);
+}
+TEST(FuzzCorpus, Canopen) {
+  EXPECT_GE(replay("canopen", ogpoe_fuzz_canopen), 3u);
+}
+TEST(FuzzCorpus, EmptyAndTinyInputs) {
+  const std::uint8_t one[1] = {0xC4};
+  EXPECT_EQ(ogpoe_fuzz_ndi_parser(nullptr, 0), 0);
+  EXPECT_EQ(ogpoe_fuzz_ndi_parser(one, 1), 0);
+  EXPECT_EQ(ogpoe_fuzz_canopen(nullptr, 0), 0);
+  EXPECT_EQ(ogpoe_fuzz_canopen(one, 1), 0);
+}
