@@ -3,3 +3,11 @@
 # port over a real pty, robustness (malformed frames, CRC errors, garbage, timeouts, faults,
 # bus-off) and the fuzz regression corpus (tests/fuzz/corpus) replayed through the fuzz targets.
 ogpoe_add_gtest_dir(hal LIBS ogpoe::hal ogpoe::sim_devices)
+
+# Benchmark (not in ctest): cost of a master cycle and of parsing one BX reply.
+if(OGPOE_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING AND TARGET benchmark::benchmark_main)
+  add_executable(ogpoe_bench_hal bench_hal.cpp)
+  target_link_libraries(ogpoe_bench_hal PRIVATE ogpoe::hal ogpoe::sim_devices ogpoe_test_support
+                                                benchmark::benchmark_main)
+  ogpoe_apply_warnings(ogpoe_bench_hal)
+endif()
