@@ -6,6 +6,10 @@ add_library(ogpoe::runtime ALIAS ogpoe_runtime)
 target_include_directories(ogpoe_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ogpoe_runtime PUBLIC ogpoe::lib Threads::Threads)
+# The HAL adapters (hal_clock.hpp) need hal/; the rest of the runtime does not.
+if(TARGET ogpoe::hal)
+  target_link_libraries(ogpoe_runtime PUBLIC ogpoe::hal)
+endif()
 target_compile_features(ogpoe_runtime PUBLIC cxx_std_17)
 ogpoe_apply_warnings(ogpoe_runtime STRICT)
 

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -62,7 +63,27 @@ void configure_this_thread(const ThreadSpec& spec, int priority, int cpu,
       report.add("pthread_setschedparam(SCHED_FIFO)", err);
     }
   }
-  if (spec.prefault_bytes > 0) prefault_stack(spec.prefault_bytes);
+  if (spec.prefault_bytes > 0) {
+    // Never touch beyond the stack actually left below this frame: glibc carves static TLS out
+    // of the thread's stack (large under sanitizers), so the usable stack is less than the
+    // table's stack_bytes. Keep a 32 KB margin for this call chain.
+    std::size_t bytes = spec.prefault_bytes;
+    pthread_attr_t attr;
+    if (pthread_getattr_np(pthread_self(), &attr) == 0) {
+      void* base = nullptr;
+      std::size_t size = 0;
+      if (pthread_attr_getstack(&attr, &base, &size) == 0) {
+        const char here = 0;
+        const auto sp = reinterpret_cast<std::uintptr_t>(&here);
+        const auto lo = reinterpret_cast<std::uintptr_t>(base);
+        const std::size_t left = sp > lo ? static_cast<std::size_t>(sp - lo) : 0;
+        const std::size_t margin = 32 * 1024;
+        if (bytes + margin > left) bytes = left > margin ? left - margin : 0;
+      }
+      pthread_attr_destroy(&attr);
+    }
+    if (bytes > 0) prefault_stack(bytes);
+  }
 }
 
 int spawn_thread(const ThreadSpec& spec, void* (*entry)(void*), void* arg,

@@ -89,9 +89,9 @@ TEST(SnapshotBuffer, StressEveryReadIsConsistent) {
   std::uint64_t inconsistent = 0;
   std::uint64_t predicted = 0;
   const double q[6] = {0.1, 0.2, 0.3, 0.1, 0.2, 0.3};
+  while (buf.acquire() == nullptr) std::this_thread::yield();  // the writer's first publish
   for (int i = 0; i < kReads; ++i) {
     const Snap* s = buf.acquire();
-    if (s == nullptr) continue;
     if (!s->consistent()) ++inconsistent;
     if (s->version < last_version) ++inconsistent;  // never goes back in time
     if (s->version != last_version) ++distinct;

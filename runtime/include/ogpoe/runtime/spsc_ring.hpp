@@ -5,8 +5,9 @@
 // Each slot is a small seqlock (Boehm, "Can seqlocks get along with programming language memory
 // models?", MSPC 2012): the producer marks the slot odd, stores the payload, marks it even with
 // the lap number; the consumer accepts a slot only if it saw the expected even sequence before and
-// after copying. The payload is stored as relaxed atomic words, so a copy racing with an
-// overwrite is well defined (and ThreadSanitizer-clean) and is simply discarded.
+// after copying. The payload is stored as atomic words (release stores, acquire loads: the
+// fence-free seqlock variant of that paper), so a copy racing with an overwrite is well defined
+// (and ThreadSanitizer-clean) and is simply discarded.
 //
 // Costs: push O(sizeof(T)), wait-free, allocates never, no syscalls. pop O(sizeof(T)), lock-free.
 #pragma once
@@ -36,8 +37,9 @@ class SpscRing {
     std::uint64_t words[kWords] = {};
     std::memcpy(words, &value, sizeof(T));
     s.seq.store(2 * i + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t w = 0; w < kWords; ++w) s.words[w].store(words[w], std::memory_order_relaxed);
+    // Release on each word keeps the odd mark ahead of every payload word (no standalone fence:
+    // GCC's ThreadSanitizer does not support atomic_thread_fence). Plain moves on x86.
+    for (std::size_t w = 0; w < kWords; ++w) s.words[w].store(words[w], std::memory_order_release);
     s.seq.store(2 * i + 2, std::memory_order_release);
     head_.store(i + 1, std::memory_order_release);
     pushed_.store(i + 1, std::memory_order_relaxed);
@@ -61,9 +63,10 @@ class SpscRing {
         continue;
       }
       std::uint64_t words[kWords];
+      // Acquire on each word: if any word came from a later overwrite, the re-read of seq below
+      // is ordered after it and sees that overwrite's odd mark.
       for (std::size_t w = 0; w < kWords; ++w)
-        words[w] = s.words[w].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+        words[w] = s.words[w].load(std::memory_order_acquire);
       const std::uint64_t s2 = s.seq.load(std::memory_order_relaxed);
       ++tail_;
       if (s2 != s1) {  // overwritten while we copied
