@@ -53,8 +53,6 @@ Status newton(const Eval& eval, Vec<N>& y, int max_iterations, double tolerance,
   return norm < tolerance ? Status::Ok : Status::OptimizerFailed;
 }
 
-constexpr int kContinuationSteps = 8;
-
 Status check_joints(const JointVector& q) noexcept {
   if (!q.allFinite()) return Status::NonFiniteInput;
   // The transmission model (straight, uniformly twisted tube behind the plate) needs beta <= 0.
@@ -79,6 +77,7 @@ CosseratModel::CosseratModel(const RobotDesign& design, const SolverOptions& opt
 
 void CosseratModel::reset_guess() noexcept {
   guess_uz_.setZero();
+  has_last_ = false;
   guess_loaded_.setZero();
   has_loaded_guess_ = false;
 }
@@ -121,40 +120,59 @@ void CosseratModel::frame_at(const JointVector& q, const Vec3& uz0, TipState& ou
   out.base_torsion_per_m = uz0;
 }
 
+int CosseratModel::substeps(const JointVector& from, const JointVector& to) const noexcept {
+  const JointVector dq = to - from;
+  const double n = std::max(dq.head<3>().cwiseAbs().maxCoeff() / options_.continuation_step_m,
+                            dq.tail<3>().cwiseAbs().maxCoeff() / options_.continuation_step_rad);
+  return std::clamp(static_cast<int>(std::ceil(n)), 1, SolverOptions::kMaxSubsteps);
+}
+
+Status CosseratModel::follow(const JointVector& from, const JointVector& to, Vec3& uz0,
+                             int& iterations, double& residual) const noexcept {
+  const int n = substeps(from, to);
+  for (int k = 1; k <= n; ++k) {
+    const JointVector qk =
+        k == n ? to : JointVector(from + (static_cast<double>(k) / n) * (to - from));
+    const Status s = solve_torsion(qk, uz0, iterations, residual);
+    if (s != Status::Ok) return s;
+  }
+  return Status::Ok;
+}
+
 Status CosseratModel::solve(const JointVector& q, TipState& out) noexcept {
   const Status valid = check_joints(q);
   if (valid != Status::Ok) return valid;
   Vec3 uz = guess_uz_;
   int iterations = 0;
   double residual = 0.0;
-  Status s = solve_torsion(q, uz, iterations, residual);
-  if (s != Status::Ok) {  // the warm start may sit on another branch or too far: cold restart
+  Status s = Status::OptimizerFailed;
+  // Path following: the equilibrium is continued along the joint-space segment from the previous
+  // configuration, so the model stays on the branch a continuously moving robot stays on.
+  if (has_last_) s = follow(last_q_, q, uz, iterations, residual);
+  if (s != Status::Ok) {
+    // Canonical cold start: the tubes aligned at tube 3's angle have zero torsion exactly; open
+    // the relative rotations from there (as if the robot had been rotated into q).
+    JointVector aligned = q;
+    aligned[3] = q[5];
+    aligned[4] = q[5];
+    uz.setZero();
+    s = follow(aligned, q, uz, iterations, residual);
+  }
+  if (s != Status::Ok) {  // last resort: plain Newton from zero torsion
     uz.setZero();
     s = solve_torsion(q, uz, iterations, residual);
-  }
-  if (s != Status::Ok) {
-    // Continuation in the relative rotations: with all tubes at tube 1's angle the torsion is
-    // zero; open the relative angles in kContinuationSteps stages, each warm-started.
-    uz.setZero();
-    JointVector qt = q;
-    for (int k = 1; k <= kContinuationSteps && s != Status::Ok; ++k) {
-      s = Status::Ok;
-      for (int stage = 1; stage <= k && s == Status::Ok; ++stage) {
-        const double t = static_cast<double>(stage) / static_cast<double>(k);
-        for (int i = 4; i < 6; ++i) qt[i] = q[3] + t * (q[i] - q[3]);
-        s = solve_torsion(qt, uz, iterations, residual);
-      }
-      if (s != Status::Ok) uz.setZero();
-    }
   }
   out = TipState{};
   out.iterations = iterations;
   out.residual = residual;
   if (s != Status::Ok) {
     guess_uz_.setZero();
+    has_last_ = false;
     return s;
   }
   guess_uz_ = uz;
+  last_q_ = q;
+  has_last_ = true;
   frame_at(q, uz, out);
   return Status::Ok;
 }

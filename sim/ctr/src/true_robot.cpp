@@ -2,6 +2,8 @@
 #include "ogpoe/ctr/true_robot.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 namespace ogpoe::ctr {
 

@@ -136,10 +136,11 @@ int main() {
               eh.mean, eh.std);
 
   // Triangle with the obstacle on the first pass.
-  const Triangle tri = default_triangle(robot, home);
+  const JointVector center = triangle_center_joints(d);
+  const Triangle tri = default_triangle(robot, center);
   std::vector<JointVector> tq(static_cast<std::size_t>(tri.count()));
   const auto t0 = Clock::now();
-  s = triangle_trajectory(robot, lim, tri, home, tq.data());
+  s = triangle_trajectory(robot, lim, tri, center, tq.data());
   std::printf("triangle IK: %s (%.2f s for %d points)\n", ogpoe::to_string(s),
               std::chrono::duration<double>(Clock::now() - t0).count(), tri.count());
   if (s == ogpoe::Status::Ok) {

@@ -21,10 +21,13 @@
 namespace ogpoe::ctr {
 
 struct SolverOptions {
-  int steps_per_segment = 8;  ///< RK4 steps on each of the 6 segments (fixed: bounded WCET)
-  int max_iterations = 20;    ///< Newton iterations per attempt (a cold restart may follow)
-  double tolerance = 1e-10;   ///< max-norm of the boundary residuals (1/m; m for contact)
+  int steps_per_segment = 8;          ///< RK4 steps on each of the 6 segments (fixed: bounded WCET)
+  int max_iterations = 20;            ///< Newton iterations per attempt (a cold restart may follow)
+  double tolerance = 1e-10;           ///< max-norm of the boundary residuals (1/m; m for contact)
+  double continuation_step_m = 1e-3;  ///< path-following sub-step in translation
+  double continuation_step_rad = 0.05;  ///< path-following sub-step in rotation (~3 deg)
   static constexpr int kMaxStepsPerSegment = 64;
+  static constexpr int kMaxSubsteps = 32;  ///< bound on path-following sub-steps per solve
 };
 
 /// A stiff obstacle: the half-space normal . p < offset is solid. Contact is frictionless and
@@ -60,7 +63,11 @@ class CosseratModel {
  public:
   explicit CosseratModel(const RobotDesign& design, const SolverOptions& options = {}) noexcept;
 
-  /// Free-space equilibrium. Warm-started from the previous solution of this object.
+  /// Free-space equilibrium. The solution is continued from this object's previous solution along
+  /// the straight joint-space segment (sub-steps of continuation_step_*, at most kMaxSubsteps), so
+  /// consecutive calls follow one equilibrium branch like the physical robot. Without a previous
+  /// solution (or if following fails) it starts from the tubes aligned at alpha_3 (zero torsion)
+  /// and opens the relative rotations. Cost: at most 2 x kMaxSubsteps x max_iterations shots.
   Status solve(const JointVector& q, TipState& out) noexcept;
   /// Equilibrium under a known point force at the tip (base frame, N).
   Status solve_loaded(const JointVector& q, const Vec3& tip_force_n, TipState& out) noexcept;
@@ -95,6 +102,9 @@ class CosseratModel {
   Status solve_general(const JointVector& q, const Vec3& force_n, const ContactPlane* plane,
                        Eigen::Matrix<double, 6, 1>& y, int& iterations,
                        double& residual) const noexcept;
+  int substeps(const JointVector& from, const JointVector& to) const noexcept;
+  Status follow(const JointVector& from, const JointVector& to, Vec3& uz0, int& iterations,
+                double& residual) const noexcept;
   void frame_at(const JointVector& q, const Vec3& uz0, TipState& out) const noexcept;
   void loaded_frame_at(const JointVector& q, const Vec3& force_n,
                        const Eigen::Matrix<double, 6, 1>& y, TipState& out) const noexcept;
@@ -105,6 +115,8 @@ class CosseratModel {
   Vec3 guess_uz_ = Vec3::Zero();
   Eigen::Matrix<double, 6, 1> guess_loaded_ = Eigen::Matrix<double, 6, 1>::Zero();
   bool has_loaded_guess_ = false;
+  JointVector last_q_ = JointVector::Zero();
+  bool has_last_ = false;
 };
 
 }  // namespace ogpoe::ctr

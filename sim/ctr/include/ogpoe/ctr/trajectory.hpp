@@ -30,7 +30,7 @@ void workspace_trajectory(const RobotDesign& d, const JointLimits& lim, JointVec
 /// Damped-least-squares IK on the true robot's static map (scaled joints, limits enforced):
 /// moves q (warm start in, solution out) until the tip is within tol of target.
 Status inverse_kinematics(TrueRobot& robot, const JointLimits& lim, const Vec3& target_m,
-                          JointVector& q, double tol_m = 1e-5, int max_iterations = 30) noexcept;
+                          JointVector& q, double tol_m = 1e-5, int max_iterations = 60) noexcept;
 
 /// A planar triangle: vertices (world frame), traversed v0 -> v1 -> v2 -> v0 with
 /// `points_per_edge` points per edge (3 * points_per_edge points, the first is v0).
@@ -41,8 +41,11 @@ struct Triangle {
   Vec3 point(int k) const noexcept;
 };
 
-/// The experiments' triangle: in the plane z = home-tip z, around the true robot's home tip.
-Triangle default_triangle(TrueRobot& robot, const JointVector& home) noexcept;
+/// Joint values at the centre of the experiments' triangle (tip coordinates mid-range).
+JointVector triangle_center_joints(const RobotDesign& d) noexcept;
+/// The experiments' triangle: equilateral (circumradius 12 mm) in the plane z = const through
+/// the true robot's tip at `center`, around that tip.
+Triangle default_triangle(TrueRobot& robot, const JointVector& center) noexcept;
 
 /// Joint commands whose true (unloaded) tip traces the triangle: IK from `start`, warm-started
 /// point to point. `q_out` receives triangle.count() commands; `tip_targets` (optional) the points.
@@ -52,7 +55,7 @@ Status triangle_trajectory(TrueRobot& robot, const JointLimits& lim, const Trian
 
 /// An obstacle across the triangle: a plane parallel to the z axis that cuts off `depth_m` of the
 /// corner at vertex 1 (normal from that vertex towards the centroid).
-ContactPlane triangle_obstacle(const Triangle& tri, double depth_m = 4e-3,
+ContactPlane triangle_obstacle(const Triangle& tri, double depth_m = 8e-3,
                                double stiffness_n_per_m = 5000.0) noexcept;
 
 }  // namespace ogpoe::ctr

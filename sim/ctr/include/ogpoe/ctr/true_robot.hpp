@@ -15,14 +15,16 @@
 namespace ogpoe::ctr {
 
 struct TrueRobotParams {
-  Vec3 curvature_scale{0.92, 0.94, 0.96};         ///< kappa_true / kappa_nominal
-  Vec3 bending_stiffness_scale{1.0, 1.0, 1.0};    ///< E_true / E_nominal
-  Vec3 torsional_stiffness_scale{0.9, 0.9, 0.9};  ///< G_true / G_nominal
-  Vec3 beta_offset_m{0.4e-3, -0.3e-3, 0.25e-3};   ///< delivered beta = command + offset
-  Vec3 alpha_offset_rad{0.017, -0.012, 0.009};    ///< delivered alpha = command + offset (+ play)
-  Vec3 backlash_rad{0.035, 0.035, 0.035};         ///< full play width of each rotation stage
-  Vec3 base_rotation_rad{0.006, -0.008, 0.004};   ///< registration error (axis-angle vector)
-  Vec3 base_translation_m{0.4e-3, -0.3e-3, 0.5e-3};
+  // Values chosen (tools/ctr_report.cpp measures them) so that the nominal model's tip error
+  // along the 600-point workspace trajectory is 4.8 +- 1.5 mm, the paper's free-space figure.
+  Vec3 curvature_scale{0.97, 0.975, 0.98};           ///< kappa_true / kappa_nominal (clearance)
+  Vec3 bending_stiffness_scale{0.88, 1.0, 1.136};    ///< E_true / E_nominal (clearance, alloy)
+  Vec3 torsional_stiffness_scale{0.85, 0.85, 0.85};  ///< G_true / G_nominal
+  Vec3 beta_offset_m{0.4e-3, -0.3e-3, 0.25e-3};      ///< delivered beta = command + offset
+  Vec3 alpha_offset_rad{0.030, -0.021, 0.015};       ///< delivered alpha = command + offset
+  Vec3 backlash_rad{0.035, 0.035, 0.035};            ///< full play width of each rotation stage
+  Vec3 base_rotation_rad{0.0119, -0.0139, 0.0080};   ///< registration error (axis-angle, 1.1 deg)
+  Vec3 base_translation_m{1.76e-3, -1.26e-3, 1.26e-3};  ///< registration error (2.5 mm)
 };
 
 /// The nominal perturbations used by the experiments (the defaults above).
@@ -50,7 +52,10 @@ class TrueRobot {
   void clear_obstacle() noexcept { has_obstacle_ = false; }
   bool has_obstacle() const noexcept { return has_obstacle_; }
   /// Forget the rotation history (stages centred on the next command).
-  void reset() noexcept { backlash_initialised_ = false; }
+  void reset() noexcept {
+    backlash_initialised_ = false;
+    model_.reset_guess();
+  }
 
   /// Joint values the tubes actually receive for the last command (offsets and play applied).
   const JointVector& delivered_joints() const noexcept { return delivered_; }
