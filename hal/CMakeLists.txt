@@ -13,5 +13,9 @@ target_compile_features(ogpoe_hal PUBLIC cxx_std_17)
 target_link_libraries(ogpoe_hal PUBLIC Threads::Threads)
 # The HAL is RT-path code: same strict warnings as lib/, no exceptions or RTTI.
 ogpoe_apply_warnings(ogpoe_hal STRICT)
-target_compile_options(ogpoe_hal PRIVATE -fno-exceptions -fno-rtti)
+target_compile_options(ogpoe_hal PRIVATE -fno-exceptions)
+# UBSan's vptr check needs the typeinfo of the HAL's polymorphic classes (debug preset).
+if(NOT OGPOE_SANITIZE MATCHES "undefined")
+  target_compile_options(ogpoe_hal PRIVATE -fno-rtti)
+endif()
 set_target_properties(ogpoe_hal PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -4,6 +4,9 @@
 #
 # Extending the payload (e.g. the runtime loop, issue 7): add the target to OGPOE_HIL_PAYLOAD
 # and a `step <name> ./<binary> ...` line to tests/hil/guest/steps.sh.
+if(CMAKE_CROSSCOMPILING OR NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  return()  # the guest is qemu-system-x86_64 with Debian's amd64 rt kernel
+endif()
 set(OGPOE_HIL_PAYLOAD ogpoe_hil_master ogpoe_hil_drives ogpoe_hil_tracker ogpoe_hil_candump_check)
 
 foreach(prog IN ITEMS master drives tracker candump_check)
