@@ -16,18 +16,17 @@ constexpr double kRotationCountsPerRad = kCountsPerRev * kGearRatio / kTwoPi;
 constexpr std::size_t kMaxFramesPerCycle = 256;
 }  // namespace
 
-// Ranges follow a typical CTR actuation unit: translations within a 150 mm stroke (inner tubes
-// retract up to 100 mm behind the outer one), rotations +-2 turns.
+// Joint order and conventions of sim/ctr (Rucker, Jones & Webster 2010, IEEE T-RO 26(5)):
+// q = [beta_1, beta_2, beta_3, alpha_1, alpha_2, alpha_3]. beta_i <= 0 is the position of tube
+// i's carriage behind the front plate, so the translation range is [-L_i, 0] with the tube
+// lengths of that prototype (431, 332, 174 mm); rotations +-2 turns.
 const JointScale kCtrJointTable[kCtrJoints] = {
-    {"tube1_translation_m", 1, JointUnit::Metres, kTranslationCountsPerM, 0, 0.0, 0.150},
-    {"tube2_translation_m", 2, JointUnit::Metres, kTranslationCountsPerM, 0, -0.100, 0.150},
-    {"tube3_translation_m", 3, JointUnit::Metres, kTranslationCountsPerM, 0, -0.100, 0.150},
-    {"tube1_rotation_rad", 4, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi,
-     2 * kTwoPi},
-    {"tube2_rotation_rad", 5, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi,
-     2 * kTwoPi},
-    {"tube3_rotation_rad", 6, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi,
-     2 * kTwoPi},
+    {"tube1_translation_m", 1, JointUnit::Metres, kTranslationCountsPerM, 0, -0.431, 0.0},
+    {"tube2_translation_m", 2, JointUnit::Metres, kTranslationCountsPerM, 0, -0.332, 0.0},
+    {"tube3_translation_m", 3, JointUnit::Metres, kTranslationCountsPerM, 0, -0.174, 0.0},
+    {"tube1_rotation_rad", 4, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi, 2 * kTwoPi},
+    {"tube2_rotation_rad", 5, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi, 2 * kTwoPi},
+    {"tube3_rotation_rad", 6, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi, 2 * kTwoPi},
 };
 
 std::int32_t JointScale::to_counts(double position_unit) const noexcept {

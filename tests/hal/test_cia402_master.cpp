@@ -67,7 +67,7 @@ TEST(Cia402Master, FollowsCyclicTargetsWithFirstOrderLag) {
     const double t = k * 1e-3;
     for (std::size_t j = 0; j < 6; ++j) {
       const double amp = j < 3 ? 0.010 : 0.5;
-      const double base = j < 3 ? 0.050 : 0.0;
+      const double base = j < 3 ? -0.050 : 0.0;
       const double ramp = std::fmin(1.0, t / 0.5);  // start from rest
       ASSERT_TRUE(rig.master.set_target(j, base * ramp + ramp * amp * std::sin(2 * M_PI * t)));
     }
@@ -87,15 +87,17 @@ TEST(Cia402Master, FollowsCyclicTargetsWithFirstOrderLag) {
     EXPECT_LT(max_err[j], v_max * 0.008) << j;
     EXPECT_GT(max_err[j], 0.0) << "a lag must be visible on joint " << j;
   }
-  EXPECT_NEAR(rig.master.joint(0).actual_unit, 0.050, 0.0101);
+  EXPECT_NEAR(rig.master.joint(0).actual_unit, -0.050, 0.0101);
 }
 
 TEST(Cia402Master, ClampsTargetsToTheTable) {
   Cia402Rig rig;
   ASSERT_TRUE(rig.bring_up());
-  EXPECT_FALSE(rig.master.set_target(0, 0.5));  // 0.5 m > 0.15 m stroke
+  EXPECT_FALSE(rig.master.set_target(0, -0.5));  // beyond the 431 mm of tube 1
   EXPECT_TRUE(rig.master.joint(0).target_clamped);
-  EXPECT_EQ(rig.master.joint(0).target_counts, rig.master.scale(0).to_counts(0.150));
+  EXPECT_EQ(rig.master.joint(0).target_counts, rig.master.scale(0).to_counts(-0.431));
+  EXPECT_FALSE(rig.master.set_target(2, 0.01));  // beta_i <= 0
+  EXPECT_TRUE(rig.master.set_target(2, -0.1));
   EXPECT_FALSE(rig.master.set_target(0, std::nan("")));
   EXPECT_FALSE(rig.master.set_target(17, 0.0));
 }
@@ -106,7 +108,7 @@ TEST(Cia402Master, CycleDoesNotAllocate) {
   ASSERT_TRUE(rig.bring_up());
   ogpoe::test::AllocationScope scope;
   for (int k = 0; k < 100; ++k) {
-    rig.master.set_target(0, 0.001 * k * 1e-2);
+    rig.master.set_target(0, -0.001 * k * 1e-2);
     rig.master.cycle();
     rig.drives.poll(*rig.drive_port, rig.clock.now_ns());
     rig.clock.advance_ns(1000000);

@@ -12,7 +12,7 @@ using ogpoe::test::Cia402Rig;
 namespace {
 void move_a_bit(Cia402Rig& rig, int cycles) {
   for (int k = 0; k < cycles; ++k) {
-    rig.master.set_target(0, 0.02 * std::min(1.0, k / 500.0));
+    rig.master.set_target(0, -0.02 * std::min(1.0, k / 500.0));
     rig.step();
   }
 }
@@ -60,7 +60,7 @@ TEST(Cia402Robustness, PersistentFaultExhaustsResets) {
 TEST(Cia402Robustness, FollowingErrorFaultsTheDrive) {
   Cia402Rig rig;
   ASSERT_TRUE(rig.bring_up());
-  rig.master.set_target(0, 0.100);  // a 100 mm step: far beyond the 10 mm following window
+  rig.master.set_target(0, -0.100);  // a 100 mm step: far beyond the 10 mm following window
   rig.run_until([&] { return rig.master.state() == co::MasterState::Faulted; }, 20);
   EXPECT_EQ(rig.master.fault().cause, co::FaultCause::DriveFault);
   EXPECT_EQ(rig.master.fault().emcy_code, 0x8611);

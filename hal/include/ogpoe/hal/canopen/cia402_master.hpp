@@ -35,9 +35,11 @@ struct JointScale {
   double to_unit(std::int32_t counts) const noexcept;
 };
 
-/// The paper's concentric-tube robot: three tube translations [m] and three rotations [rad].
-/// Drives: 8192 counts/rev encoders (2048-line, x4); translations on a 2 mm/rev lead screw
-/// (4.096e6 counts/m), rotations through a 10:1 gearhead (81920 counts/rev). Nodes 1..6.
+/// The paper's concentric-tube robot: three tube translations [m] and three rotations [rad], in
+/// the joint order of sim/ctr: q = [beta_1, beta_2, beta_3, alpha_1, alpha_2, alpha_3] with
+/// beta_i in [-L_i, 0]. Drives (example values; replace with the rig's): 8192 counts/rev
+/// encoders (2048-line, x4); translations on a 2 mm/rev lead screw (4.096e6 counts/m),
+/// rotations through a 10:1 gearhead (81920 counts/rev). Nodes 1..6.
 inline constexpr std::size_t kCtrJoints = 6;
 extern const JointScale kCtrJointTable[kCtrJoints];
 
