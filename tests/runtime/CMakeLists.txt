@@ -1,2 +1,7 @@
-# Runtime tests (label `runtime`): one GoogleTest program per test_*.cpp.
-ogpoe_add_gtest_dir(runtime LIBS ogpoe::runtime)
+# Runtime tests (label `runtime`): one GoogleTest program per test_*.cpp. The HAL integration
+# test also needs the simulated devices of sim/devices.
+set(OGPOE_RUNTIME_TEST_LIBS ogpoe::runtime)
+if(TARGET ogpoe::sim_devices)
+  list(APPEND OGPOE_RUNTIME_TEST_LIBS ogpoe::sim_devices)
+endif()
+ogpoe_add_gtest_dir(runtime LIBS ${OGPOE_RUNTIME_TEST_LIBS})

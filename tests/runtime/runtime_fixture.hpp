@@ -45,7 +45,7 @@ class FollowApp final : public Application<TestSnapshot> {
     const double t = static_cast<double>(learning_ticks_) * 1e-3;
     for (int j = 0; j < 6; ++j) {
       const double amp = j < 3 ? 2e-3 : 0.05;
-      const double goal = amp * std::sin(2.0 * 3.14159265358979 * 0.5 * t + 0.7 * j);
+      const double goal = center[j] + amp * std::sin(2.0 * 3.14159265358979 * 0.5 * t + 0.7 * j);
       const double max_step = 0.8 * (j < 3 ? 0.05 : 1.0) * 1e-3;
       const double d = goal - out.command.position[j];
       out.command.position[j] += d > max_step ? max_step : (d < -max_step ? -max_step : d);
@@ -65,6 +65,7 @@ class FollowApp final : public Application<TestSnapshot> {
     if (poison_init_) s.y[0] = std::numeric_limits<double>::quiet_NaN();
     return ok;
   }
+  double center[6] = {};  ///< trajectory centre (home)
   std::uint64_t learning_ticks_ = 0;
   std::uint64_t predictions_ = 0;
   std::uint64_t nan_at_ = 0;

@@ -30,6 +30,13 @@ class InitMotion {
     pick_target();
   }
 
+  /// Starts the motions from where the robot is (called with the measured joints on the first
+  /// initialisation cycle, so the first command is continuous with the robot's position).
+  void begin(const double* measured) noexcept {
+    for (int j = 0; j < cfg_.joints; ++j) command_.position[j] = measured[j];
+    held_ns_ = 0;
+  }
+
   /// Advances one cycle of dt_ns; returns the command to propose.
   const JointCommand& step(std::int64_t dt_ns) noexcept {
     const double dt_s = static_cast<double>(dt_ns) * 1e-9;

@@ -226,6 +226,10 @@ class RtLoop {
 
   void initialisation_step(const Snapshot* model, std::int64_t now, StepOutput& out) noexcept {
     RuntimeStatus& st = p_.status;
+    if (!init_started_) {
+      init_.begin(joints_.position);
+      init_started_ = true;
+    }
     out.command = init_.step(period_ns_);
     if (collected_ < n_init_) {
       const bool new_frame = tracker_.valid && tracker_.frame != init_frame_;
@@ -273,6 +277,7 @@ class RtLoop {
   std::uint32_t init_frame_ = 0xFFFFFFFFU;
   bool safety_armed_ = false;
   int collected_ = 0;
+  bool init_started_ = false;
   std::int64_t init_done_ns_ = 0;
 };
 

@@ -174,9 +174,11 @@ class Runtime {
   }
 
   /// Lock-step simulated time on the calling thread for at most max_ticks cycles (0 = until the
-  /// state machine stops). The worker trains synchronously before each tick; telemetry is
-  /// drained after each tick (nothing is dropped); a final checkpoint is saved at the end.
-  void run_lockstep(SimulatedClock& clock, std::uint64_t max_ticks) {
+  /// state machine stops). `clock` is normally a SimulatedClock (its advance hook steps the
+  /// simulated plant) or a HalLoopClock over a simulated hal::Clock. The worker trains
+  /// synchronously before each tick; telemetry is drained after each tick (nothing is dropped);
+  /// a final checkpoint is saved at the end.
+  void run_lockstep(LoopClock& clock, std::uint64_t max_ticks) {
     if (!initialised_) return;
     if (resumed_sequence_ != 0) worker_->publish_current();
     typename RtLoop<L>::Parts parts{
