@@ -6,3 +6,11 @@ add_library(ogpoe::sim_devices ALIAS ogpoe_sim_devices)
 target_include_directories(ogpoe_sim_devices PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ogpoe_sim_devices PUBLIC ogpoe::hal)
 ogpoe_apply_warnings(ogpoe_sim_devices STRICT)
+
+# The drives -> CTR robot -> EM tracker adapter, when the CTR simulation is in the tree.
+if(TARGET ogpoe::ctr)
+  add_library(ogpoe_sim_devices_ctr STATIC ctr/ctr_tip_source.cpp)
+  add_library(ogpoe::sim_devices_ctr ALIAS ogpoe_sim_devices_ctr)
+  target_link_libraries(ogpoe_sim_devices_ctr PUBLIC ogpoe::sim_devices ogpoe::ctr)
+  ogpoe_apply_warnings(ogpoe_sim_devices_ctr)
+endif()

@@ -3,6 +3,11 @@
 # port over a real pty, robustness (malformed frames, CRC errors, garbage, timeouts, faults,
 # bus-off) and the fuzz regression corpus (tests/fuzz/corpus) replayed through the fuzz targets.
 ogpoe_add_gtest_dir(hal LIBS ogpoe::hal ogpoe::sim_devices)
+# The full simulated loop needs sim/ctr's robot (built when present).
+if(TARGET ogpoe::sim_devices_ctr)
+  ogpoe_add_gtest(ogpoe_hal_test_ctr_closed_loop SOURCES ctr_closed_loop.cpp
+    LIBS ogpoe::hal ogpoe::sim_devices_ctr LABELS hal TIMEOUT 120)
+endif()
 
 # Benchmark (not in ctest): cost of a master cycle and of parsing one BX reply.
 if(OGPOE_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING AND TARGET benchmark::benchmark_main)
