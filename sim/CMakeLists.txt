@@ -2,7 +2,8 @@
 # Every sim/<part>/ with a CMakeLists.txt is built (ctr, devices, stream, sarcos, experiments, ...).
 file(GLOB sim_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS sim_dirs)
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+  get_filename_component(name ${dir} NAME)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT name IN_LIST OGPOE_EXCLUDE_COMPONENTS)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -61,7 +61,7 @@ TEST(SeArdKernel, AdjointMatchesCentralDifferencesOverSeeds) {
     const MatA A = random_matrix<MatA>(rng);
     const MatB B = random_matrix<MatB>(rng);
     const MatK G = random_matrix<MatK>(rng);
-    MatK K, W;
+    MatK K;
     k.cross(A, B, K);
     double g_sf2 = 0.0;
     Kernel::Vector g_ell = Kernel::Vector::Zero();
@@ -69,7 +69,7 @@ TEST(SeArdKernel, AdjointMatchesCentralDifferencesOverSeeds) {
     MatB gB = MatB::Zero();
     Eigen::MatrixBase<MatA>* pA = &gA;
     Eigen::MatrixBase<MatB>* pB = &gB;
-    k.cross_adjoint(A, B, K, G, W, g_sf2, g_ell, pA, pB);
+    k.cross_adjoint(A, B, K, G, g_sf2, g_ell, pA, pB);
 
     const double h = 1e-6;
     auto check = [&](double analytic, double plus, double minus, const char* what) {

@@ -53,40 +53,39 @@ struct SeArdKernel {
   }
 
   /// Adjoint of K = cross(A, B) given G = dL/dK (na x nb) and K itself. Adds to the gradients
-  /// with respect to log sf2, log l (eqs. K1, K2), the columns of A (K3, when grad_A is non-null)
-  /// and the columns of B (K4, when grad_B is non-null). `W` is caller-provided scratch (na x nb)
-  /// so that no temporary is created.
-  template <class DA, class DB, class DK, class DG, class DW, class DGA, class DGB>
+  /// with respect to log sf2 (eq. K1), log l (K2), the columns of A (K3, when grad_A is non-null)
+  /// and of B (K4, when grad_B is non-null). With W = G o K, rs/cs its row/column sums:
+  ///   K1  dL/dlog sf2   = sum_ij W_ij
+  ///   K2  dL/dlog l_d   = w_d (sum_i a_di^2 rs_i + sum_j b_dj^2 cs_j - 2 a_d W b_d^T)
+  ///   K3  dL/da_di      = -w_d (a_di rs_i - (B W^T)_di)
+  ///   K4  dL/db_dj      =  w_d ((A W)_dj - b_dj cs_j),          w_d = 1 / l_d^2.
+  /// Cost: two D x na x nb products plus O(D (na + nb)). Arguments must be fixed-size so that the
+  /// temporaries are fixed-size (no heap); padded columns must have G = 0.
+  template <class DA, class DB, class DK, class DG, class DGA, class DGB>
   void cross_adjoint(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                      const Eigen::MatrixBase<DK>& K, const Eigen::MatrixBase<DG>& G,
-                     const Eigen::MatrixBase<DW>& W_scratch, double& grad_log_sf2,
-                     Vector& grad_log_ell, Eigen::MatrixBase<DGA>* grad_A,
+                     double& grad_log_sf2, Vector& grad_log_ell, Eigen::MatrixBase<DGA>* grad_A,
                      Eigen::MatrixBase<DGB>* grad_B) const noexcept {
-    auto& W = const_cast<Eigen::MatrixBase<DW>&>(W_scratch);
-    W = G.cwiseProduct(K);  // W_ij = G_ij K_ij; dk/dlog sf2 = k  (K1)
-    grad_log_sf2 += W.sum();
+    using WType = Eigen::Matrix<double, DK::RowsAtCompileTime, DK::ColsAtCompileTime>;
+    const WType W = G.cwiseProduct(K);
+    const Eigen::Matrix<double, DK::RowsAtCompileTime, 1> rs = W.rowwise().sum();
+    const Eigen::Matrix<double, 1, DK::ColsAtCompileTime> cs = W.colwise().sum();
+    grad_log_sf2 += rs.sum();
     const Vector w = inverse_squared_lengthscales();
+    const Eigen::Matrix<double, D, DK::ColsAtCompileTime> AW = A.derived() * W;
     for (int d = 0; d < D; ++d) {
-      double acc = 0.0;  // sum_ij W_ij (a_di - b_dj)^2 w_d  (K2)
-      for (Eigen::Index j = 0; j < B.cols(); ++j) {
-        double col_acc = 0.0;
-        double col_lin = 0.0;
-        for (Eigen::Index i = 0; i < A.cols(); ++i) {
-          const double diff = A(d, i) - B(d, j);
-          col_acc += W(i, j) * diff * diff;
-          col_lin += W(i, j) * diff;
-        }
-        acc += col_acc;
-        if (grad_B != nullptr) (*grad_B)(d, j) += w(d) * col_lin;  // dk/db = k (a-b) w  (K4)
-      }
-      grad_log_ell(d) += acc * w(d);
-      if (grad_A != nullptr) {
-        for (Eigen::Index i = 0; i < A.cols(); ++i) {
-          double row_lin = 0.0;
-          for (Eigen::Index j = 0; j < B.cols(); ++j) row_lin += W(i, j) * (A(d, i) - B(d, j));
-          (*grad_A)(d, i) -= w(d) * row_lin;  // dk/da = -k (a-b) w  (K3)
-        }
-      }
+      const double quad = A.row(d).array().square().matrix().dot(rs.transpose()) +
+                          B.row(d).array().square().matrix().dot(cs) -
+                          2.0 * AW.row(d).dot(B.row(d));
+      grad_log_ell(d) += w(d) * quad;
+    }
+    if (grad_B != nullptr) {
+      for (int d = 0; d < D; ++d) grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
+    }
+    if (grad_A != nullptr) {
+      const Eigen::Matrix<double, D, DK::RowsAtCompileTime> BWt = B.derived() * W.transpose();
+      for (int d = 0; d < D; ++d)
+        grad_A->row(d) -= w(d) * (A.row(d).cwiseProduct(rs.transpose()) - BWt.row(d));
     }
   }
 };

@@ -1,0 +1,84 @@
+// One OGPoE expert: the state of a streaming sparse variational GP (Bui, Nguyen & Turner 2017)
+// and its prediction cache. Fixed size: sizeof(SparseGpExpert<D, M, R>) is its whole memory.
+// Training scratch lives in the shared ExpertTrainer (sparse_gp/expert_trainer.hpp), so that K
+// experts cost K states plus one workspace.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "ogpoe/sparse_gp/types.hpp"
+
+namespace ogpoe {
+
+template <int D, int M, int R = 1>
+class SparseGpExpert {
+ public:
+  static_assert(M >= 1 && R >= 1, "capacities must be positive");
+  static constexpr int kInputDim = D;
+  static constexpr int kInducing = M;
+  static constexpr int kOutputs = R;
+  using Input = Eigen::Matrix<double, D, 1>;
+  using InducingInputs = Eigen::Matrix<double, D, M>;
+  using MatMM = Eigen::Matrix<double, M, M>;
+  using MatMR = Eigen::Matrix<double, M, R>;
+  using Prediction = GpPrediction<R>;
+
+  // --- Posterior q(u) = N(m, S) at the inducing inputs Z, kept in the pseudo-observation form
+  // that the next online update needs (docs/math.md eqs. B6-B8):
+  GpHyperparameters<D> hyper;  ///< theta after the last update
+  InducingInputs Z = InducingInputs::Zero();
+  MatMM P = MatMM::Zero();  ///< S^-1 - K_zz^-1: precision of the old data seen through u
+  MatMR H = MatMR::Zero();  ///< S^-1 m (one column per output)
+  double const_term = 0.0;  ///< -R/2 log|S| + R/2 log|K_zz| - 1/2 sum_r m_r' S^-1 m_r
+
+  // --- Prediction cache (eq. P1-P3): mean = alpha' k(Z, x), V = sf2 - k' Cvar k.
+  MatMR alpha = MatMR::Zero();  ///< A^-1 c = K_zz^-1 m
+  MatMM Cvar = MatMM::Zero();   ///< K_zz^-1 - A^-1 = K_zz^-1 - K_zz^-1 S K_zz^-1
+  InducingInputs Z_scaled = InducingInputs::Zero();  ///< diag(1/l) Z
+  Eigen::Matrix<double, M, 1> Z_scaled_sq = Eigen::Matrix<double, M, 1>::Zero();
+  Input inverse_lengthscale = Input::Ones();
+
+  MeanFunction<D, R> mean_function;  ///< hybrid mode (not serialised: re-attach after a load)
+  bool has_posterior = false;
+  long samples_seen = 0;
+  double last_free_energy = 0.0;
+
+  /// Prediction at x: O(M D + M^2 + M R), no solve, no heap (eqs. P1-P3).
+  template <class DX>
+  Prediction predict(const Eigen::MatrixBase<DX>& x) const noexcept {
+    Prediction out;
+    const double sf2 = hyper.kernel.signal_variance();
+    out.prior_variance = sf2;
+    out.noise_variance = hyper.noise_variance();
+    if (!has_posterior) {
+      out.latent_variance = sf2;
+      mean_function.evaluate(x.derived().data(), out.mean.data());
+      return out;
+    }
+    const Input xs = x.cwiseProduct(inverse_lengthscale);
+    Eigen::Matrix<double, M, 1> k;
+    k.noalias() = Z_scaled.transpose() * xs;
+    k = (Z_scaled_sq.array() + xs.squaredNorm() - 2.0 * k.array()).max(0.0);
+    k = (hyper.kernel.log_sf2 - 0.5 * k.array()).exp().matrix();
+    out.mean.noalias() = alpha.transpose() * k;
+    const double reduction = k.dot(Cvar * k);
+    // Round-off can push V(x) below zero far from the data only by ~1e-16 sf2; keep it positive.
+    out.latent_variance = std::fmax(sf2 - reduction, 1e-12 * sf2);
+    if (mean_function.active()) {
+      Eigen::Matrix<double, R, 1> m;
+      mean_function.evaluate(x.derived().data(), m.data());
+      out.mean += m;
+    }
+    return out;
+  }
+
+  /// Refreshes Z_scaled, Z_scaled_sq and inverse_lengthscale from hyper and Z.
+  void refresh_prediction_geometry() noexcept {
+    inverse_lengthscale = (-hyper.kernel.log_ell.array()).exp().matrix();
+    Z_scaled = inverse_lengthscale.asDiagonal() * Z;
+    Z_scaled_sq = Z_scaled.colwise().squaredNorm().transpose();
+  }
+};
+
+}  // namespace ogpoe

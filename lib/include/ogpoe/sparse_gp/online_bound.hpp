@@ -1,0 +1,230 @@
+// The online variational free energy of Bui, Nguyen & Turner (NeurIPS 2017, collapsed bound for
+// regression) and its exact gradient. With no old posterior it is the batch bound of Titsias
+// (2009). All equations (B1-B8 for the bound, G1-G9 for the gradient) are derived in docs/math.md;
+// the comments name them. Notation: b = new inducing inputs Z (M), a = old inducing inputs Z_a (M),
+// f = the batch (n <= MaxN inputs X, targets Y with R columns).
+//
+// Storage is padded to MaxN columns: columns n..MaxN-1 of K_bf and rows of Y are zero, so every
+// product has fixed size (no heap) and padded entries contribute exactly nothing.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "ogpoe/cholesky.hpp"
+#include "ogpoe/se_ard_kernel.hpp"
+#include "ogpoe/sparse_gp/types.hpp"
+#include "ogpoe/status.hpp"
+
+namespace ogpoe {
+
+template <int D, int M, int R, int MaxN>
+class OnlineBound {
+ public:
+  static_assert(MaxN >= 1, "batch capacity must be positive");
+  using MatDM = Eigen::Matrix<double, D, M>;
+  using MatDN = Eigen::Matrix<double, D, MaxN>;
+  using MatMM = Eigen::Matrix<double, M, M>;
+  using MatMN = Eigen::Matrix<double, M, MaxN>;
+  using MatMR = Eigen::Matrix<double, M, R>;
+  using MatNR = Eigen::Matrix<double, MaxN, R>;
+  using VecD = Eigen::Matrix<double, D, 1>;
+
+  /// Gradient of F with respect to the optimisation variables.
+  struct Gradient {
+    double log_sf2 = 0.0;
+    VecD log_ell = VecD::Zero();
+    double log_sn2 = 0.0;
+    MatDM Z = MatDM::Zero();
+  };
+
+  /// The posterior implied by the last successful evaluate() (docs/math.md eqs. B6-B8, P1-P2).
+  struct Posterior {
+    MatMM P;            ///< S^-1 - K_bb^-1
+    MatMR H;            ///< S^-1 m = K_bb^-1 c
+    double const_term;  ///< R sum log diag L_D - 1/2 |u|^2
+    MatMR alpha;        ///< A^-1 c
+    MatMM Cvar;         ///< K_bb^-1 - A^-1
+  };
+
+  /// Copies a batch: X column-major D x n, Y column-major R x n (sample i's outputs contiguous).
+  Status set_batch(const double* X, const double* Y, int n) noexcept {
+    if (n < 1 || n > MaxN) return Status::InvalidArgument;
+    X_.setZero();
+    Yt_.setZero();
+    for (int i = 0; i < n; ++i) {
+      for (int d = 0; d < D; ++d) X_(d, i) = X[i * D + d];
+      for (int r = 0; r < R; ++r) Yt_(i, r) = Y[i * R + r];
+    }
+    if (!X_.allFinite() || !Yt_.allFinite()) return Status::NonFiniteInput;
+    n_ = n;
+    return Status::Ok;
+  }
+
+  /// Subtracts a prior mean m(x) from the stored targets (hybrid mode).
+  void subtract_mean(const MeanFunction<D, R>& mean) noexcept {
+    if (!mean.active()) return;
+    double m[R];
+    for (int i = 0; i < n_; ++i) {
+      mean.evaluate(X_.col(i).data(), m);
+      for (int r = 0; r < R; ++r) Yt_(i, r) -= m[r];
+    }
+  }
+
+  /// The old posterior (Z_a, P_a, H_a, its constant); without it the bound is Titsias' bound.
+  void set_old_posterior(const MatDM& Za, const MatMM& Pa, const MatMR& Ha, double c) noexcept {
+    Za_ = Za;
+    Pa_ = Pa;
+    Ha_ = Ha;
+    const_a_ = c;
+    has_old_ = true;
+  }
+  void clear_old_posterior() noexcept { has_old_ = false; }
+  bool has_old_posterior() const noexcept { return has_old_; }
+
+  int batch_size() const noexcept { return n_; }
+  const MatDN& inputs() const noexcept { return X_; }
+  const MatNR& targets() const noexcept { return Yt_; }
+  const MatDM& old_inducing() const noexcept { return Za_; }
+
+  /// F(theta, Z) (eq. B5) and, when grad != nullptr, its gradient (eqs. G1-G9). Returns false when
+  /// a factorisation fails or a value is not finite; the workspace is then unspecified.
+  bool evaluate(const GpHyperparameters<D>& theta, const MatDM& Z, double jitter_relative,
+                double& F, Gradient* grad) noexcept {
+    const SeArdKernel<D>& kern = theta.kernel;
+    const double sf2 = kern.signal_variance();
+    const double sn2 = theta.noise_variance();
+    const double isn2 = 1.0 / sn2;
+    const double isn = std::sqrt(isn2);
+    const double n = static_cast<double>(n_);
+    constexpr double Rd = static_cast<double>(R);
+    constexpr double kLog2Pi = 1.8378770664093453;
+
+    // B1: K_bb + jitter, its Cholesky factor and inverse factor.
+    kern.cross(Z, Z, Kbb_);
+    Kbb_.diagonal().array() += jitter_relative * sf2;
+    Lb_ = Kbb_;
+    if (!cholesky_in_place(Lb_)) return false;
+    Lbinv_.setIdentity();
+    Lb_.template triangularView<Eigen::Lower>().solveInPlace(Lbinv_);
+
+    // B2: Psi_f = L_b^-1 K_bf / sn, G = Psi_f Psi_f' (+ Psi_a P_a Psi_a').
+    Kbf_.setZero();
+    kern.cross(Z, X_.leftCols(n_), Kbf_.leftCols(n_));
+    Psif_.noalias() = Lbinv_.template triangularView<Eigen::Lower>() * Kbf_;
+    Psif_ *= isn;
+    Gf_.noalias() = Psif_ * Psif_.transpose();
+    G_ = Gf_;
+    C_.noalias() = isn2 * (Kbf_ * Yt_);  // B3: c = K_bf Y / sn2 + K_ba H_a
+    if (has_old_) {
+      kern.cross(Z, Za_, Kba_);
+      Psia_.noalias() = Lbinv_.template triangularView<Eigen::Lower>() * Kba_;
+      PsiaP_.noalias() = Psia_ * Pa_;
+      G_.noalias() += PsiaP_ * Psia_.transpose();
+      C_.noalias() += Kba_ * Ha_;
+    }
+    // B4: A' = I + G = L_b^-1 A L_b^-T, L_D = chol(A'), u = L_D^-1 L_b^-1 c.
+    LD_ = G_;
+    LD_.diagonal().array() += 1.0;
+    if (!cholesky_in_place(LD_)) return false;
+    LDinv_.setIdentity();
+    LD_.template triangularView<Eigen::Lower>().solveInPlace(LDinv_);
+    tmpMR_.noalias() = Lbinv_.template triangularView<Eigen::Lower>() * C_;
+    u_.noalias() = LDinv_.template triangularView<Eigen::Lower>() * tmpMR_;
+
+    // B5: the bound.
+    const double log_det_LD = LD_.diagonal().array().log().sum();
+    const double yy = Yt_.squaredNorm();
+    const double trace_Gf = Gf_.trace();
+    F = -0.5 * n * Rd * (kLog2Pi + theta.log_sn2) - 0.5 * isn2 * yy - Rd * log_det_LD +
+        0.5 * u_.squaredNorm() - 0.5 * Rd * isn2 * n * sf2 + 0.5 * Rd * trace_Gf;
+    if (has_old_) {
+      kern.cross(Za_, Za_, Kaa_);
+      Kaa_.diagonal().array() += jitter_relative * sf2;
+      tmpMM_.noalias() = Psia_.transpose() * Psia_;  // Q_aa = K_ab K_bb^-1 K_ba
+      F += -0.5 * Rd * (Pa_.cwiseProduct(Kaa_).sum() - Pa_.cwiseProduct(tmpMM_).sum()) + const_a_;
+    }
+    if (!std::isfinite(F)) return false;
+
+    // Posterior quantities (also the gradient's building blocks).
+    tmpMR_.noalias() = LDinv_.transpose() * u_;
+    alpha_.noalias() = Lbinv_.transpose() * tmpMR_;  // alpha = A^-1 c       (P1)
+    Apinv_.noalias() = LDinv_.transpose() * LDinv_;  // A'^-1
+    tmpMM_ = MatMM::Identity() - Apinv_;
+    tmpMM2_.noalias() = tmpMM_ * Lbinv_;
+    Cvar_.noalias() = Lbinv_.transpose() * tmpMM2_;  // K^-1 - A^-1           (P2)
+    tmpMM2_.noalias() = G_ * Lbinv_;
+    Pnew_.noalias() = Lbinv_.transpose() * tmpMM2_;  // S^-1 - K^-1           (B6)
+    if (grad == nullptr) return true;
+
+    // G1: dF/dK_bb = R/2 (Cvar - P_new) - 1/2 alpha alpha'.
+    Kbb_bar_ = 0.5 * Rd * (Cvar_ - Pnew_);
+    Kbb_bar_.noalias() -= 0.5 * alpha_ * alpha_.transpose();
+    // G2: residual E = Y - K_fb alpha; dF/dK_bf = (R Cvar K_bf + alpha E') / sn2.
+    resid_ = Yt_;
+    resid_.noalias() -= Kbf_.transpose() * alpha_;
+    resid_.bottomRows(MaxN - n_).setZero();
+    Kbf_bar_.noalias() = Rd * (Cvar_ * Kbf_);
+    Kbf_bar_.noalias() += alpha_ * resid_.transpose();
+    Kbf_bar_ *= isn2;
+
+    grad->log_sf2 = 0.0;
+    grad->log_ell.setZero();
+    grad->Z.setZero();
+    Eigen::MatrixBase<MatDM>* gZ = &grad->Z;
+    Eigen::MatrixBase<MatDM>* no_dm = nullptr;
+    Eigen::MatrixBase<MatDN>* no_dn = nullptr;
+    // K_bb = k(Z, Z): both arguments are Z (K1-K4 with grad_A = grad_B = dF/dZ).
+    kern.cross_adjoint(Z, Z, Kbb_, Kbb_bar_, grad->log_sf2, grad->log_ell, gZ, gZ);
+    kern.cross_adjoint(Z, X_, Kbf_, Kbf_bar_, grad->log_sf2, grad->log_ell, gZ, no_dn);
+    // G3: the diagonal k_ff = sf2 enters through -R/(2 sn2) n sf2.
+    grad->log_sf2 += -0.5 * Rd * isn2 * n * sf2;
+    if (has_old_) {
+      // G4: dF/dK_ba = R Cvar K_ba P_a + alpha (H_a - P_a K_ab alpha)'.
+      KbaP_.noalias() = Kba_ * Pa_;
+      Kba_bar_.noalias() = Rd * (Cvar_ * KbaP_);
+      tmpMR_ = Ha_;
+      tmpMR_.noalias() -= KbaP_.transpose() * alpha_;
+      Kba_bar_.noalias() += alpha_ * tmpMR_.transpose();
+      kern.cross_adjoint(Z, Za_, Kba_, Kba_bar_, grad->log_sf2, grad->log_ell, gZ, no_dm);
+      // G5: dF/dK_aa = -R/2 P_a (theta only: Z_a is fixed).
+      tmpMM_ = -0.5 * Rd * Pa_;
+      kern.cross_adjoint(Za_, Za_, Kaa_, tmpMM_, grad->log_sf2, grad->log_ell, no_dm, no_dm);
+    }
+    // G6: dF/dlog sn2 = sn2 dF/dsn2.
+    const double dF_dsn2 = -0.5 * n * Rd * isn2 + 0.5 * isn2 * isn2 * resid_.squaredNorm() +
+                           0.5 * Rd * isn2 * (Apinv_.cwiseProduct(Gf_).sum() - trace_Gf) +
+                           0.5 * Rd * isn2 * isn2 * n * sf2;
+    grad->log_sn2 = sn2 * dF_dsn2;
+    return std::isfinite(grad->log_sf2) && std::isfinite(grad->log_sn2) &&
+           grad->log_ell.allFinite() && grad->Z.allFinite();
+  }
+
+  /// The posterior of the last successful evaluate().
+  void posterior(Posterior& out) const noexcept {
+    out.P = 0.5 * (Pnew_ + Pnew_.transpose());
+    out.H.noalias() = Lbinv_.transpose() * (Lbinv_ * C_);  // K_bb^-1 c              (B7)
+    out.const_term = static_cast<double>(R) * LD_.diagonal().array().log().sum() -
+                     0.5 * u_.squaredNorm();  // (B8)
+    out.alpha = alpha_;
+    out.Cvar = 0.5 * (Cvar_ + Cvar_.transpose());
+  }
+
+ private:
+  MatDN X_ = MatDN::Zero();
+  MatNR Yt_ = MatNR::Zero();
+  int n_ = 0;
+  MatDM Za_ = MatDM::Zero();
+  MatMM Pa_ = MatMM::Zero();
+  MatMR Ha_ = MatMR::Zero();
+  double const_a_ = 0.0;
+  bool has_old_ = false;
+
+  MatMM Kbb_, Lb_, Lbinv_, Gf_, G_, Kba_, Psia_, PsiaP_, LD_, LDinv_, Kaa_, Apinv_, Cvar_, Pnew_;
+  MatMM Kbb_bar_, Kba_bar_, KbaP_, tmpMM_, tmpMM2_;
+  MatMN Kbf_, Psif_, Kbf_bar_;
+  MatMR C_, u_, alpha_, tmpMR_;
+  MatNR resid_;
+};
+
+}  // namespace ogpoe

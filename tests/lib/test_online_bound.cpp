@@ -1,0 +1,276 @@
+// The online free energy (Bui et al. 2017) and its hand-derived gradient: against central finite
+// differences, against the exact GP, and against its own batch/multi-output special cases.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "ogpoe/sparse_gp/online_bound.hpp"
+#include "online_bound_fixtures.hpp"
+
+namespace {
+
+using ogpoe::GpHyperparameters;
+using ogpoe::OnlineBound;
+using ogpoe::SparseGpExpert;
+using namespace ogpoe::test;
+
+template <int D, int M, int R, int MaxN>
+struct Problem {
+  using Bound = OnlineBound<D, M, R, MaxN>;
+  Eigen::Matrix<double, D, MaxN> X;
+  Eigen::Matrix<double, R, MaxN> Y;
+  int n;
+};
+
+template <int D, int M, int R, int MaxN>
+double bound_value(OnlineBound<D, M, R, MaxN>& b, const GpHyperparameters<D>& h,
+                   const Eigen::Matrix<double, D, M>& Z, double jitter) {
+  double F = 0.0;
+  EXPECT_TRUE(b.evaluate(h, Z, jitter, F, nullptr));
+  return F;
+}
+
+// Checks every component of the analytic gradient against central differences.
+template <int D, int M, int R, int MaxN>
+void check_gradient(OnlineBound<D, M, R, MaxN>& b, const GpHyperparameters<D>& h,
+                    const Eigen::Matrix<double, D, M>& Z, unsigned seed) {
+  constexpr double jitter = 1e-6;
+  typename OnlineBound<D, M, R, MaxN>::Gradient g;
+  double F = 0.0;
+  ASSERT_TRUE(b.evaluate(h, Z, jitter, F, &g));
+  const double step = 1e-5;
+  auto expect_close = [&](double analytic, double plus, double minus, const char* what, int i) {
+    const double fd = (plus - minus) / (2.0 * step);
+    EXPECT_NEAR(analytic, fd, 1e-5 * std::fmax(1.0, std::fabs(fd)))
+        << what << "[" << i << "] seed " << seed << " D=" << D << " M=" << M << " R=" << R;
+  };
+  {
+    auto hp = h, hm = h;
+    hp.kernel.log_sf2 += step;
+    hm.kernel.log_sf2 -= step;
+    expect_close(g.log_sf2, bound_value(b, hp, Z, jitter), bound_value(b, hm, Z, jitter), "log_sf2",
+                 0);
+  }
+  for (int d = 0; d < D; ++d) {
+    auto hp = h, hm = h;
+    hp.kernel.log_ell(d) += step;
+    hm.kernel.log_ell(d) -= step;
+    expect_close(g.log_ell(d), bound_value(b, hp, Z, jitter), bound_value(b, hm, Z, jitter),
+                 "log_ell", d);
+  }
+  {
+    auto hp = h, hm = h;
+    hp.log_sn2 += step;
+    hm.log_sn2 -= step;
+    expect_close(g.log_sn2, bound_value(b, hp, Z, jitter), bound_value(b, hm, Z, jitter), "log_sn2",
+                 0);
+  }
+  for (int i = 0; i < D * M; ++i) {
+    Eigen::Matrix<double, D, M> Zp = Z, Zm = Z;
+    Zp(i) += step;
+    Zm(i) -= step;
+    expect_close(g.Z(i), bound_value(b, h, Zp, jitter), bound_value(b, h, Zm, jitter), "Z", i);
+  }
+}
+
+template <int D, int M, int R, int MaxN>
+void gradient_suite(int n, unsigned seeds) {
+  using Bound = OnlineBound<D, M, R, MaxN>;
+  static Bound bound;  // large workspace: static storage
+  for (unsigned seed = 0; seed < seeds; ++seed) {
+    std::mt19937 rng(seed * 7919u + static_cast<unsigned>(D * 100 + M * 10 + R));
+    const auto X = random_normal<Eigen::Matrix<double, D, MaxN>>(rng);
+    const auto Y = random_normal<Eigen::Matrix<double, R, MaxN>>(rng);
+    const auto Z = random_normal<Eigen::Matrix<double, D, M>>(rng);
+    const auto h = random_hyper<D>(rng);
+    ASSERT_EQ(bound.set_batch(X.data(), Y.data(), n), ogpoe::Status::Ok);
+    bound.clear_old_posterior();
+    check_gradient(bound, h, Z, seed);  // first batch: Titsias (2009)
+
+    // Online: an old posterior from a first batch at other hyperparameters and inducing inputs.
+    const auto h_old = random_hyper<D>(rng);
+    const auto Za = random_normal<Eigen::Matrix<double, D, M>>(rng);
+    double F = 0.0;
+    ASSERT_TRUE(bound.evaluate(h_old, Za, 1e-6, F, nullptr));
+    typename Bound::Posterior post;
+    bound.posterior(post);
+    const auto X2 = random_normal<Eigen::Matrix<double, D, MaxN>>(rng);
+    const auto Y2 = random_normal<Eigen::Matrix<double, R, MaxN>>(rng);
+    ASSERT_EQ(bound.set_batch(X2.data(), Y2.data(), n), ogpoe::Status::Ok);
+    bound.set_old_posterior(Za, post.P, post.H, post.const_term);
+    check_gradient(bound, h, Z, seed);
+  }
+}
+
+TEST(OnlineBoundGradient, D1M3R1) {
+  gradient_suite<1, 3, 1, 6>(5, 20);
+}
+TEST(OnlineBoundGradient, D2M4R1Padded) {
+  gradient_suite<2, 4, 1, 9>(6, 20);
+}
+TEST(OnlineBoundGradient, D3M5R2) {
+  gradient_suite<3, 5, 2, 8>(8, 15);
+}
+TEST(OnlineBoundGradient, D6M6R3) {
+  gradient_suite<6, 6, 3, 12>(10, 8);
+}
+TEST(OnlineBoundGradient, D4M10R1LargerThanBatch) {
+  gradient_suite<4, 10, 1, 7>(7, 6);
+}
+
+TEST(OnlineBound, TitsiasBoundNeverExceedsExactLogMarginal) {
+  constexpr int D = 2, M = 5, N = 12;
+  static OnlineBound<D, M, 1, N> bound;
+  for (unsigned seed = 0; seed < 40; ++seed) {
+    std::mt19937 rng(seed);
+    const auto X = random_normal<Eigen::Matrix<double, D, N>>(rng);
+    const auto Y = random_normal<Eigen::Matrix<double, 1, N>>(rng);
+    const auto Z = random_normal<Eigen::Matrix<double, D, M>>(rng);
+    const auto h = random_hyper<D>(rng);
+    ASSERT_EQ(bound.set_batch(X.data(), Y.data(), N), ogpoe::Status::Ok);
+    bound.clear_old_posterior();
+    double F = 0.0;
+    ASSERT_TRUE(bound.evaluate(h, Z, 0.0, F, nullptr));
+    const ExactGp exact(h, Eigen::MatrixXd(X), Eigen::VectorXd(Y.transpose()));
+    EXPECT_LE(F, exact.log_marginal(h) + 1e-9) << "seed " << seed;
+  }
+}
+
+TEST(OnlineBound, InducingAtTheDataEqualsTheExactGp) {
+  constexpr int D = 2, N = 8;
+  static OnlineBound<D, N, 1, N> bound;
+  for (unsigned seed = 0; seed < 20; ++seed) {
+    std::mt19937 rng(seed);
+    const Eigen::Matrix<double, D, N> X = random_normal<Eigen::Matrix<double, D, N>>(rng, 2.0);
+    const auto Y = random_normal<Eigen::Matrix<double, 1, N>>(rng);
+    GpHyperparameters<D> h;
+    h.kernel.log_sf2 = 0.3;
+    h.kernel.log_ell.setConstant(std::log(0.8));
+    h.log_sn2 = std::log(0.05);
+    ASSERT_EQ(bound.set_batch(X.data(), Y.data(), N), ogpoe::Status::Ok);
+    bound.clear_old_posterior();
+    double F = 0.0;
+    ASSERT_TRUE(bound.evaluate(h, X, 0.0, F, nullptr));
+    SparseGpExpert<D, N, 1> expert;
+    install(expert, bound, h, X);
+    const ExactGp exact(h, Eigen::MatrixXd(X), Eigen::VectorXd(Y.transpose()));
+    EXPECT_NEAR(F, exact.log_marginal(h), 1e-8);  // Z = X: the trace term vanishes
+    for (int t = 0; t < 10; ++t) {
+      const Eigen::Matrix<double, D, 1> x = random_normal<Eigen::Matrix<double, D, 1>>(rng, 2.0);
+      double mean = 0.0, var = 0.0;
+      exact.predict(h, x, mean, var);
+      const auto p = expert.predict(x);
+      EXPECT_NEAR(p.mean(0), mean, 1e-8) << "seed " << seed;
+      EXPECT_NEAR(p.latent_variance, var, 1e-8) << "seed " << seed;
+    }
+  }
+}
+
+// With Z and theta frozen, B online updates reproduce one Titsias fit on all the data.
+TEST(OnlineBound, StreamingWithFrozenZAndThetaEqualsOneBatchFit) {
+  constexpr int D = 2, M = 6, R = 2, B = 5, NB = 7;
+  static OnlineBound<D, M, R, NB> stream;
+  static OnlineBound<D, M, R, NB * B> batch;
+  for (unsigned seed = 0; seed < 10; ++seed) {
+    std::mt19937 rng(seed);
+    const auto X = random_normal<Eigen::Matrix<double, D, NB * B>>(rng, 1.5);
+    const auto Y = random_normal<Eigen::Matrix<double, R, NB * B>>(rng);
+    const Eigen::Matrix<double, D, M> Z = random_normal<Eigen::Matrix<double, D, M>>(rng, 1.5);
+    const auto h = random_hyper<D>(rng);
+    SparseGpExpert<D, M, R> online;
+    double F_sum = 0.0;
+    for (int b = 0; b < B; ++b) {
+      ASSERT_EQ(stream.set_batch(X.col(b * NB).data(), Y.col(b * NB).data(), NB),
+                ogpoe::Status::Ok);
+      if (online.has_posterior) {
+        stream.set_old_posterior(online.Z, online.P, online.H, online.const_term);
+      } else {
+        stream.clear_old_posterior();
+      }
+      double F = 0.0;
+      ASSERT_TRUE(stream.evaluate(h, Z, 0.0, F, nullptr));
+      F_sum += F;
+      install(online, stream, h, Z);
+    }
+    ASSERT_EQ(batch.set_batch(X.data(), Y.data(), NB * B), ogpoe::Status::Ok);
+    batch.clear_old_posterior();
+    double F_all = 0.0;
+    ASSERT_TRUE(batch.evaluate(h, Z, 0.0, F_all, nullptr));
+    SparseGpExpert<D, M, R> offline;
+    install(offline, batch, h, Z);
+    EXPECT_NEAR(F_sum, F_all, 1e-7 * std::fabs(F_all)) << "seed " << seed;
+    for (int t = 0; t < 10; ++t) {
+      const Eigen::Matrix<double, D, 1> x = random_normal<Eigen::Matrix<double, D, 1>>(rng, 1.5);
+      const auto a = online.predict(x);
+      const auto c = offline.predict(x);
+      EXPECT_NEAR((a.mean - c.mean).cwiseAbs().maxCoeff(), 0.0, 1e-8) << "seed " << seed;
+      EXPECT_NEAR(a.latent_variance, c.latent_variance, 1e-8) << "seed " << seed;
+    }
+  }
+}
+
+// R = 3 outputs sharing theta and Z: bound, gradient and posterior are those of three experts.
+TEST(OnlineBound, ThreeOutputsEqualThreeSingleOutputExperts) {
+  constexpr int D = 3, M = 5, N = 9;
+  static OnlineBound<D, M, 3, N> multi;
+  static OnlineBound<D, M, 1, N> single;
+  for (unsigned seed = 0; seed < 10; ++seed) {
+    std::mt19937 rng(seed);
+    const auto X = random_normal<Eigen::Matrix<double, D, N>>(rng);
+    const Eigen::Matrix<double, 3, N> Y = random_normal<Eigen::Matrix<double, 3, N>>(rng);
+    const auto Z = random_normal<Eigen::Matrix<double, D, M>>(rng);
+    const auto h = random_hyper<D>(rng);
+    ASSERT_EQ(multi.set_batch(X.data(), Y.data(), N), ogpoe::Status::Ok);
+    multi.clear_old_posterior();
+    double F3 = 0.0;
+    OnlineBound<D, M, 3, N>::Gradient g3;
+    ASSERT_TRUE(multi.evaluate(h, Z, 1e-6, F3, &g3));
+    SparseGpExpert<D, M, 3> e3;
+    install(e3, multi, h, Z);
+    double F_sum = 0.0, g_sf2 = 0.0, g_sn2 = 0.0;
+    Eigen::Matrix<double, D, M> gZ = Eigen::Matrix<double, D, M>::Zero();
+    SparseGpExpert<D, M, 1> e1[3];
+    for (int r = 0; r < 3; ++r) {
+      const Eigen::Matrix<double, 1, N> y = Y.row(r);
+      ASSERT_EQ(single.set_batch(X.data(), y.data(), N), ogpoe::Status::Ok);
+      single.clear_old_posterior();
+      double F = 0.0;
+      OnlineBound<D, M, 1, N>::Gradient g;
+      ASSERT_TRUE(single.evaluate(h, Z, 1e-6, F, &g));
+      install(e1[r], single, h, Z);
+      F_sum += F;
+      g_sf2 += g.log_sf2;
+      g_sn2 += g.log_sn2;
+      gZ += g.Z;
+    }
+    EXPECT_NEAR(F3, F_sum, 1e-9 * std::fabs(F_sum));
+    EXPECT_NEAR(g3.log_sf2, g_sf2, 1e-8 * (1 + std::fabs(g_sf2)));
+    EXPECT_NEAR(g3.log_sn2, g_sn2, 1e-8 * (1 + std::fabs(g_sn2)));
+    EXPECT_LT((g3.Z - gZ).cwiseAbs().maxCoeff(), 1e-8 * (1 + gZ.cwiseAbs().maxCoeff()));
+    const Eigen::Matrix<double, D, 1> x = random_normal<Eigen::Matrix<double, D, 1>>(rng);
+    const auto p3 = e3.predict(x);
+    for (int r = 0; r < 3; ++r) {
+      const auto p1 = e1[r].predict(x);
+      EXPECT_NEAR(p3.mean(r), p1.mean(0), 1e-10);
+      EXPECT_NEAR(p3.latent_variance, p1.latent_variance, 1e-12);
+    }
+  }
+}
+
+TEST(OnlineBound, RejectsNonFiniteAndMisSizedBatches) {
+  static OnlineBound<2, 3, 1, 4> bound;
+  Eigen::Matrix<double, 2, 4> X = Eigen::Matrix<double, 2, 4>::Ones();
+  Eigen::Matrix<double, 1, 4> Y = Eigen::Matrix<double, 1, 4>::Ones();
+  EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 0), ogpoe::Status::InvalidArgument);
+  EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 5), ogpoe::Status::InvalidArgument);
+  X(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 4), ogpoe::Status::NonFiniteInput);
+  X(1, 2) = 0.0;
+  Y(0, 3) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 4), ogpoe::Status::NonFiniteInput);
+}
+
+}  // namespace
