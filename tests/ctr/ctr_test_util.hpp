@@ -8,7 +8,8 @@ namespace ogpoe::ctr::test {
 
 inline JointVector random_configuration(const RobotDesign& d, const JointLimits& lim, Rng& rng) {
   auto pick = [&](double lo, double hi) { return lo + (hi - lo) * rng.uniform(); };
-  const Vec3 a(pick(lim.alpha_min_rad, lim.alpha_max_rad), pick(lim.alpha_min_rad, lim.alpha_max_rad),
+  const Vec3 a(pick(lim.alpha_min_rad, lim.alpha_max_rad),
+               pick(lim.alpha_min_rad, lim.alpha_max_rad),
                pick(lim.alpha_min_rad, lim.alpha_max_rad));
   return JointLimits::from_tip_coordinates(d, pick(lim.tip3_min_m, lim.tip3_max_m),
                                            pick(lim.gap23_min_m, lim.gap23_max_m),

@@ -64,8 +64,7 @@ TEST(CtrClosedForm, SingleTubeWithStraightPartIsLineThenArc) {
   const double alpha = 1.1;
   TipState tip;
   ASSERT_EQ(model.solve(single_tube_q(d, tip1, alpha), tip), Status::Ok);
-  const Vec3 expected =
-      arc_tip(kappa * std::cos(alpha), kappa * std::sin(alpha), lc, tip1 - lc);
+  const Vec3 expected = arc_tip(kappa * std::cos(alpha), kappa * std::sin(alpha), lc, tip1 - lc);
   EXPECT_LT((tip.position_m - expected).norm(), 5e-8);
 }
 
@@ -81,8 +80,8 @@ TEST(CtrClosedForm, TwoTorsionallyRigidTubesBendWithTheStiffnessWeightedMeanCurv
   const double alphas[][2] = {{0.0, 0.0}, {0.0, 1.0}, {0.5, -1.5}, {2.0, -2.5}, {-1.0, 2.9}};
   for (const auto& a : alphas) {
     JointVector q;
-    q << exposed - d.tubes[0].length_m, exposed - d.tubes[1].length_m,
-        -d.tubes[2].length_m - 0.005, a[0], a[1], 0.0;
+    q << exposed - d.tubes[0].length_m, exposed - d.tubes[1].length_m, -d.tubes[2].length_m - 0.005,
+        a[0], a[1], 0.0;
     TipState tip;
     ASSERT_EQ(model.solve(q, tip), Status::Ok);
     const double ux = (k1 * c1 * std::cos(a[0]) + k2 * c2 * std::cos(a[1])) / (k1 + k2);
@@ -106,8 +105,8 @@ TEST(CtrClosedForm, FreeSpaceBaseTorsionalMomentsBalance) {
     ASSERT_EQ(model.solve(q, tip), Status::Ok);
     double total = 0.0, scale = 0.0;
     for (int i = 0; i < 3; ++i) {
-      const double m = d.tubes[static_cast<std::size_t>(i)].torsional_stiffness() *
-                       tip.base_torsion_per_m[i];
+      const double m =
+          d.tubes[static_cast<std::size_t>(i)].torsional_stiffness() * tip.base_torsion_per_m[i];
       total += m;
       scale += std::abs(m);
     }

@@ -59,8 +59,8 @@ TEST(CtrConvergence, PathFollowingAlongTheWorkspaceTrajectoryIsCheapAndContinuou
       prev = tip.position_m;
     }
   }
-  EXPECT_LE(worst, 12);        // measured: <= 8 (1-2 sub-steps of 2-4 iterations)
-  EXPECT_LT(max_step, 4e-3);   // measured 2.3 mm: no jump to another equilibrium branch
+  EXPECT_LE(worst, 12);       // measured: <= 8 (1-2 sub-steps of 2-4 iterations)
+  EXPECT_LT(max_step, 4e-3);  // measured 2.3 mm: no jump to another equilibrium branch
 }
 
 TEST(CtrConvergence, RejectsBadJointValues) {

@@ -58,7 +58,8 @@ TEST(CtrJacobian, LoadedShootingJacobianMatchesFiniteDifferences) {
       model.loaded_residual(q, f, yp, rp, unused);
       model.loaded_residual(q, f, ym, rm, unused);
       const Eigen::Matrix<double, 5, 1> fd = (rp - rm) / (2.0 * h);
-      EXPECT_LT((jac.col(j) - fd).norm(), 2e-6 * (1.0 + fd.norm())) << "sample " << k << " col " << j;
+      EXPECT_LT((jac.col(j) - fd).norm(), 2e-6 * (1.0 + fd.norm()))
+          << "sample " << k << " col " << j;
     }
   }
 }
@@ -84,7 +85,8 @@ TEST(CtrJacobian, TipJacobianMatchesFiniteDifferencesOfTheSolvedTip) {
       ASSERT_EQ(probe.solve(qm, b), Status::Ok);
       const Vec3 fd = (a.position_m - b.position_m) / (2.0 * h);
       // Translations move the tip ~1 m/m, rotations ~0.05 m/rad.
-      EXPECT_LT((jac.col(j) - fd).norm(), 1e-6 + 1e-5 * fd.norm()) << "sample " << k << " col " << j;
+      EXPECT_LT((jac.col(j) - fd).norm(), 1e-6 + 1e-5 * fd.norm())
+          << "sample " << k << " col " << j;
     }
   }
 }
