@@ -26,3 +26,8 @@ ogpoe_apply_warnings(ogpoe_telemetry_decode STRICT)
 add_executable(ogpoe_runtime_latency bench/latency_bench.cpp)
 target_link_libraries(ogpoe_runtime_latency PRIVATE ogpoe::runtime)
 ogpoe_apply_warnings(ogpoe_runtime_latency STRICT)
+
+# Demo: the runtime on the loopback plant, configured from a file (runtime/tools/demo.conf).
+add_executable(ogpoe_runtime_demo tools/demo.cpp)
+target_link_libraries(ogpoe_runtime_demo PRIVATE ogpoe::runtime)
+ogpoe_apply_warnings(ogpoe_runtime_demo STRICT)
