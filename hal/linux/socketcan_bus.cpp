@@ -127,7 +127,8 @@ IoStatus SocketCanBus::send(const CanFrame& frame) noexcept {
 
 IoStatus SocketCanBus::receive(CanFrame& out) noexcept {
   if (fd_ < 0) return IoStatus::Error;
-  for (;;) {
+  // Bounded: a flood of error frames or malformed reads cannot keep the RT thread here.
+  for (int skipped = 0; skipped < 64; ++skipped) {
     can_frame f{};
     iovec iov{&f, sizeof(f)};
     alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
@@ -184,6 +185,7 @@ IoStatus SocketCanBus::receive(CanFrame& out) noexcept {
     ++counters_.rx_frames;
     return IoStatus::Ok;
   }
+  return IoStatus::WouldBlock;  // only error/malformed frames so far; more on the next call
 }
 
 }  // namespace ogpoe::hal

@@ -10,7 +10,12 @@ mkdir -p "$S/debs" "$S/x"
 cd "$S"
 
 # The versioned package changes with every ABI bump: resolve it through the meta-package.
-KPKG=$(apt-cache depends linux-image-rt-amd64 2>/dev/null | awk '/Depends: linux-image-/{print $2; exit}')
+resolve() { apt-cache depends linux-image-rt-amd64 2>/dev/null | awk '/Depends: linux-image-/{print $2; exit}'; }
+KPKG=$(resolve)
+if [ -z "$KPKG" ] && [ "$(id -u)" -eq 0 ]; then
+  # A fresh container has no package lists yet.
+  apt-get update -qq -o DPkg::Lock::Timeout=600 >/dev/null 2>&1 && KPKG=$(resolve)
+fi
 if [ -z "$KPKG" ]; then
   echo "hil: SKIP: apt-cache cannot resolve linux-image-rt-amd64 (no apt lists? run apt-get update)"
   exit 77
@@ -22,7 +27,7 @@ for p in "$KPKG" busybox-static can-utils; do
 done
 if [ ${#need[@]} -gt 0 ]; then
   # apt-get download writes into the current directory; "unsandboxed as root" is harmless.
-  if ! (cd debs && apt-get download -q "${need[@]}" 2>download.err); then
+  if ! (cd debs && apt-get download -qq "${need[@]}" 2>download.err); then
     echo "hil: SKIP: apt-get download ${need[*]} failed:"
     sed 's/^/hil:   /' debs/download.err | head -5
     exit 77

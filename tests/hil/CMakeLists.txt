@@ -7,6 +7,9 @@
 if(CMAKE_CROSSCOMPILING OR NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   return()  # the guest is qemu-system-x86_64 with Debian's amd64 rt kernel
 endif()
+if(OGPOE_SANITIZE)
+  return()  # sanitizer runtimes cannot be linked statically; the release build runs the HIL test
+endif()
 set(OGPOE_HIL_PAYLOAD ogpoe_hil_master ogpoe_hil_drives ogpoe_hil_tracker ogpoe_hil_candump_check)
 
 foreach(prog IN ITEMS master drives tracker candump_check)
