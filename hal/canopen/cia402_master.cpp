@@ -24,9 +24,12 @@ const JointScale kCtrJointTable[kCtrJoints] = {
     {"tube1_translation_m", 1, JointUnit::Metres, kTranslationCountsPerM, 0, -0.431, 0.0},
     {"tube2_translation_m", 2, JointUnit::Metres, kTranslationCountsPerM, 0, -0.332, 0.0},
     {"tube3_translation_m", 3, JointUnit::Metres, kTranslationCountsPerM, 0, -0.174, 0.0},
-    {"tube1_rotation_rad", 4, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi, 2 * kTwoPi},
-    {"tube2_rotation_rad", 5, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi, 2 * kTwoPi},
-    {"tube3_rotation_rad", 6, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi, 2 * kTwoPi},
+    {"tube1_rotation_rad", 4, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi,
+     2 * kTwoPi},
+    {"tube2_rotation_rad", 5, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi,
+     2 * kTwoPi},
+    {"tube3_rotation_rad", 6, JointUnit::Radians, kRotationCountsPerRad, 0, -2 * kTwoPi,
+     2 * kTwoPi},
 };
 
 std::int32_t JointScale::to_counts(double position_unit) const noexcept {

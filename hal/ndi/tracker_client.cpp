@@ -1,6 +1,5 @@
 #include "ogpoe/hal/ndi/tracker_client.hpp"
 
-
 namespace ogpoe::hal::ndi {
 
 namespace {

@@ -198,7 +198,7 @@ class Cia402Master {
   std::uint64_t state_entered_ns_[kMaxJoints]{};
   Cia402State last_state_[kMaxJoints]{};
   std::uint16_t last_cw_[kMaxJoints]{};
-  std::uint64_t reset_sent_ns_[kMaxJoints]{};  // clock_ time of the last fault reset
+  std::uint64_t reset_sent_ns_[kMaxJoints]{};      // clock_ time of the last fault reset
   std::uint64_t tpdo_seen_ns_[kMaxJoints]{};       // clock_ time of the last TPDO1
   std::uint64_t heartbeat_seen_ns_[kMaxJoints]{};  // clock_ time of the last heartbeat
   std::uint64_t phase_started_ns_ = 0;
