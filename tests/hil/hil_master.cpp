@@ -41,7 +41,7 @@ struct Loop {
 };
 
 double target_of(std::size_t j, double t_s) {
-  const double amp = j < 3 ? 0.005 : 0.25;  // 5 mm / 0.25 rad at 0.5 Hz
+  const double amp = j < 3 ? 0.005 : 0.25;   // 5 mm / 0.25 rad at 0.5 Hz
   const double base = j < 3 ? -0.030 : 0.0;  // beta_i <= 0 (tube carriages behind the plate)
   const double ramp = std::fmin(1.0, t_s / 0.5);
   return ramp * (base + amp * std::sin(2 * M_PI * 0.5 * t_s));
