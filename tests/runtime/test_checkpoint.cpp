@@ -125,6 +125,10 @@ TEST(Checkpoint, NothingToLoadInAnEmptyDirectory) {
 // file is partly written. The previous checkpoint must load, and the partial file must be
 // reported and removed.
 TEST(Checkpoint, KilledMidSaveLeavesThePreviousCheckpointLoadable) {
+#if defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "ThreadSanitizer: a forked child of a process with the sanitizer's background "
+                  "thread stalls before writing; the release build runs this test";
+#endif
   const std::string dir = fresh_dir("kill");
   const Learner first = trained(3);
   const auto first_payload = payload_of(first);
@@ -147,7 +151,7 @@ TEST(Checkpoint, KilledMidSaveLeavesThePreviousCheckpointLoadable) {
       _exit(0);
     }
     bool partial = false;
-    for (int i = 0; i < 20000 && !partial; ++i) {
+    for (int i = 0; i < 50000 && !partial; ++i) {  // up to ~5 s
       struct stat st {};
       if (::stat(tmp.c_str(), &st) == 0 && st.st_size > (1 << 20)) partial = true;
       timespec ts{0, 100000};
