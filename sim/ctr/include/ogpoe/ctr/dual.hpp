@@ -119,6 +119,19 @@ inline Dual<N> cos(const Dual<N>& a) noexcept {
   return r;
 }
 
+/// Whether a scalar is exactly zero including every derivative (a segment of zero length whose
+/// ends do not move with the parameters can be skipped without changing any derivative).
+inline bool is_exact_zero(double x) noexcept {
+  return x == 0.0;
+}
+template <int N>
+inline bool is_exact_zero(const Dual<N>& x) noexcept {
+  if (x.v != 0.0) return false;
+  for (int i = 0; i < N; ++i)
+    if (x.d[i] != 0.0) return false;
+  return true;
+}
+
 /// Value part of a scalar (identity for double).
 inline double value_of(double x) noexcept {
   return x;

@@ -197,6 +197,15 @@ inline void shoot(const TubeConst* tubes, int steps, const ShotInput<T>& in, Sho
       sg.c[i] = kk / tubes[i].kt;
     }
     const T h = (b[seg + 1] - b[seg]) * inv_steps;
+    if (is_exact_zero(h)) {  // e.g. a precurved part that starts behind the plate (clamped to 0)
+      if constexpr (kFrame) {
+        if (record != nullptr) {
+          for (int st = 0; st < steps; ++st, record += 3)
+            for (int k = 0; k < 3; ++k) record[k] = value_of(x[6 + k]);
+        }
+      }
+      continue;
+    }
     const T half = h * 0.5;
     for (int st = 0; st < steps; ++st) {
       derivative<T, kFrame, kMoment>(sg, x, force, k1);
