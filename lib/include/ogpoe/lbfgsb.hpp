@@ -126,8 +126,7 @@ class Lbfgsb {
       result.status = LbfgsbStatus::NonFinite;
       return result;
     }
-    bfgs_.reset();
-    factor_valid_ = false;
+    reset_memory();
     free_mask_.setConstant(1);
     int nfree = N;
     for (int i = 0; i < N; ++i) free_index_(i) = i;
@@ -156,7 +155,7 @@ class Lbfgsb {
         ok = generalized_cauchy_point(x, lower, upper, nbd_, g_, where_, bfgs_, pg, cauchy_, z_);
         if (ok) {
           // Free variables at the Cauchy point (reference freev); K must be refactored when the
-          // set changes.
+          // set changes (or the memory changed since the last factorisation).
           nfree = 0;
           int iact = N;
           for (int i = 0; i < N; ++i) {
@@ -168,11 +167,12 @@ class Lbfgsb {
             else
               free_index_(--iact) = i;
           }
+          if (set_changed) factor_valid_ = false;
         }
       }
       if (ok && nfree > 0 && bfgs_.col() > 0) {
-        if (set_changed || !factor_valid_) {
-          ok = factor_reduced_middle(bfgs_, free_index_, nfree, sub_);
+        if (!factor_valid_) {
+          ok = middle_.factor(bfgs_, free_index_, nfree, free_mask_, sub_);
           factor_valid_ = ok;
         }
         if (ok) {
@@ -187,8 +187,7 @@ class Lbfgsb {
       if (!ok) {
         // A singular middle or reduced matrix: restart from steepest descent (reference code).
         if (bfgs_.col() == 0) return finish(LbfgsbStatus::LineSearchFailed, f, pg);
-        bfgs_.reset();
-        factor_valid_ = false;
+        reset_memory();
         continue;
       }
 
@@ -273,8 +272,7 @@ class Lbfgsb {
         x = x_prev_;
         g_ = g_prev_;
         f = f_old;
-        bfgs_.reset();
-        factor_valid_ = false;
+        reset_memory();
         continue;
       }
 
@@ -303,13 +301,19 @@ class Lbfgsb {
         sts = stp * stp * dtd;
       }
       if (sty <= kEps * curvature_floor) continue;  // skip: keeps B positive definite
-      bfgs_.update(d_, y_, sty, yty, sts);
+      middle_.pair_added(bfgs_.update(d_, y_, sty, yty, sts));
       factor_valid_ = false;
-      if (!bfgs_.form_t()) bfgs_.reset();
+      if (!bfgs_.form_t()) reset_memory();
     }
   }
 
  private:
+  void reset_memory() noexcept {
+    bfgs_.reset();
+    middle_.reset();
+    factor_valid_ = false;
+  }
+
   void restore_best(Vector& x, bool best_is_trial, double& f, double best_f) noexcept {
     if (best_is_trial) {
       x = best_x_;
@@ -324,6 +328,7 @@ class Lbfgsb {
   lbfgsb_detail::CompactBfgs<N, Memory> bfgs_;
   lbfgsb_detail::CauchyWork<N, Memory> cauchy_;
   lbfgsb_detail::SubspaceWork<N, Memory> sub_;
+  lbfgsb_detail::ReducedMiddle<N, Memory> middle_;
   lbfgsb_detail::MoreThuente line_search_;
   Vector g_;       // gradient at x
   Vector z_;       // Cauchy point, then the subspace minimiser

@@ -38,7 +38,8 @@ class CompactBfgs {
 
   /// Appends the pair (s, y) with s'y = sty > 0, y'y = yty, s's = sts (dropping the oldest when
   /// full) and sets theta = y'y / s'y (BLNZ95 eq. 3.6 scaling). Reference routine matupd.
-  void update(const Vector& s, const Vector& y, double sty, double yty, double sts) noexcept {
+  /// Returns true when the oldest pair was dropped.
+  bool update(const Vector& s, const Vector& y, double sty, double yty, double sts) noexcept {
     int tail;
     const bool full = (col_ == M);
     if (!full) {
@@ -53,10 +54,9 @@ class CompactBfgs {
     theta_ = yty / sty;
     if (full) {
       // Drop the oldest pair: shift the upper triangle of S'S and the lower triangle of S'Y.
-      for (int p = 0; p < col_ - 1; ++p) {
-        for (int i = 0; i <= p; ++i) ss_(i, p) = ss_(i + 1, p + 1);
-        for (int i = p; i < col_ - 1; ++i) sy_(i, p) = sy_(i + 1, p + 1);
-      }
+      // Copied through a temporary, never in place (see ReducedMiddle::pair_added).
+      ss_.topLeftCorner(M - 1, M - 1) = ss_.bottomRightCorner(M - 1, M - 1).eval();
+      sy_.topLeftCorner(M - 1, M - 1) = sy_.bottomRightCorner(M - 1, M - 1).eval();
     }
     const int last = col_ - 1;
     for (int j = 0; j < last; ++j) {
@@ -66,6 +66,7 @@ class CompactBfgs {
     }
     ss_(last, last) = sts;
     sy_(last, last) = sty;
+    return full;
   }
 
   /// Factors T = theta S'S + L D^-1 L' = J J' (upper Cholesky J' stored in wt). Reference formt.

@@ -10,7 +10,8 @@
 //       [  L_a - R_z          theta S'AA'S  ]
 // where A selects the active variables, L_a is the strict lower triangle of S'AA'Y and R_z the
 // upper triangle of S'ZZ'Y. K is factored as U' diag(-I, I) U with U block upper triangular
-// (reference routine formk): cost O(t m^2 + m^3), never an n x n or t x t matrix.
+// (reference routine formk); its blocks are updated incrementally, so an iteration costs
+// O(n m + m^3), never an n x n or t x t matrix.
 //
 // Morales & Nocedal (2011): instead of truncating the step at the first bound (BLNZ95 eq. 5.8),
 // project x^c + d^u onto the box; keep the projection if it is a descent direction from x_k,
@@ -34,71 +35,142 @@ struct SubspaceWork {
   Eigen::Matrix<double, N, 1> xp;          // Cauchy point backup for the fallback
 };
 
-/// Forms and factors K (eq. 5.10) for the free set index(0 .. nfree-1) and the active set
-/// index(nfree .. N-1). False when K is numerically singular.
+/// The free-set-dependent products inside K, kept up to date incrementally (reference formk):
+///   yzy = Y'ZZ'Y,  sas = S'AA'S  (lower triangles, pairs in age order),
+///   mix(i, j) = (S'AA'Y)(i, j) for i > j  (L_a),  (S'ZZ'Y)(i, j) for i <= j  (R_z).
+/// A new pair costs O(n m); a change of the free set costs O(m^2) per variable that entered or
+/// left; so an iteration costs O(n m + m^3) unless the free set changes wholesale, when a full
+/// O(n m^2) rebuild is cheaper and is done instead.
 template <int N, int M>
-bool factor_reduced_middle(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<int, N, 1>& index,
-                           int nfree, SubspaceWork<N, M>& w) noexcept {
-  const int col = bfgs.col();
-  const double theta = bfgs.theta();
-  const auto& ws = bfgs.ws();
-  const auto& wy = bfgs.wy();
-  auto& wn = w.wn;
-  for (int a = 0; a < col; ++a) {
-    const int pa = bfgs.column(a);
-    for (int b = a; b < col; ++b) {
-      const int pb = bfgs.column(b);
-      // (1,1): D + Y'ZZ'Y / theta; (2,2): theta S'AA'S.
-      double yzy = 0.0;
+class ReducedMiddle {
+ public:
+  using IndexVector = Eigen::Matrix<int, N, 1>;
+
+  /// The memory was emptied.
+  void reset() noexcept { valid_ = 0; }
+  /// A pair was appended; `dropped_oldest` when the memory was full and the oldest pair left.
+  void pair_added(bool dropped_oldest) noexcept {
+    if (!dropped_oldest) return;
+    // Pair ages shift by one. Copy through a temporary: GCC 12 -O3 miscompiles the equivalent
+    // in-place nested loop (loop distribution into memcpy; reproduced in tests).
+    yzy_.topLeftCorner(M - 1, M - 1) = yzy_.bottomRightCorner(M - 1, M - 1).eval();
+    sas_.topLeftCorner(M - 1, M - 1) = sas_.bottomRightCorner(M - 1, M - 1).eval();
+    mix_.topLeftCorner(M - 1, M - 1) = mix_.bottomRightCorner(M - 1, M - 1).eval();
+    if (valid_ > 0) --valid_;
+  }
+
+  /// Brings the products up to date for the free set index(0 .. nfree-1) (active set
+  /// index(nfree .. N-1), membership flags in `free_flag`), then forms and factors K (eq. 5.10).
+  /// False when K is numerically singular.
+  bool factor(const CompactBfgs<N, M>& bfgs, const IndexVector& index, int nfree,
+              const IndexVector& free_flag, SubspaceWork<N, M>& w) noexcept {
+    const int col = bfgs.col();
+    // Variables that entered (now free) or left (now active) since the products were formed.
+    int nchanged = 0;
+    if (valid_ > 0) {
+      for (int i = 0; i < N; ++i)
+        if (free_flag(i) != mask_(i)) changed_(nchanged++) = i;
+      if (2 * nchanged > N) valid_ = 0;  // cheaper to rebuild
+    }
+    if (valid_ > 0 && nchanged > 0) update_old_pairs(bfgs, nchanged);
+    for (int p = valid_; p < col; ++p) add_pair(bfgs, p, index, nfree);
+    valid_ = col;
+    mask_ = free_flag;
+    return form_and_factor(bfgs, w);
+  }
+
+ private:
+  void update_old_pairs(const CompactBfgs<N, M>& bfgs, int nchanged) noexcept {
+    const auto& ws = bfgs.ws();
+    const auto& wy = bfgs.wy();
+    for (int i = 0; i < valid_; ++i) {
+      const int pi = bfgs.column(i);
+      for (int j = 0; j < valid_; ++j) {
+        const int pj = bfgs.column(j);
+        double dyy = 0.0, dss = 0.0, dsy = 0.0;  // (entered - left) contributions
+        for (int c = 0; c < nchanged; ++c) {
+          const int k = changed_(c);
+          const double sign = mask_(k) ? -1.0 : 1.0;  // was free: left; else entered
+          dyy += sign * wy(k, pi) * wy(k, pj);
+          dss += sign * ws(k, pi) * ws(k, pj);
+          dsy += sign * ws(k, pi) * wy(k, pj);
+        }
+        if (i >= j) {
+          yzy_(i, j) += dyy;  // Z gains the entered variables
+          sas_(i, j) -= dss;  // A loses them
+        }
+        mix_(i, j) += (i <= j) ? dsy : -dsy;
+      }
+    }
+  }
+
+  /// Row and column of pair p over the current free and active sets.
+  void add_pair(const CompactBfgs<N, M>& bfgs, int p, const IndexVector& index,
+                int nfree) noexcept {
+    const auto& ws = bfgs.ws();
+    const auto& wy = bfgs.wy();
+    const int pp = bfgs.column(p);
+    for (int j = 0; j < bfgs.col(); ++j) {
+      const int pj = bfgs.column(j);
+      double yy = 0.0, sy_free_pj = 0.0, sy_free_jp = 0.0;
       for (int i = 0; i < nfree; ++i) {
         const int k = index(i);
-        yzy += wy(k, pa) * wy(k, pb);
+        yy += wy(k, pp) * wy(k, pj);
+        sy_free_pj += ws(k, pp) * wy(k, pj);
+        sy_free_jp += ws(k, pj) * wy(k, pp);
       }
-      double sas = 0.0;
+      double ss = 0.0, sy_act_pj = 0.0, sy_act_jp = 0.0;
       for (int i = nfree; i < N; ++i) {
         const int k = index(i);
-        sas += ws(k, pa) * ws(k, pb);
+        ss += ws(k, pp) * ws(k, pj);
+        sy_act_pj += ws(k, pp) * wy(k, pj);
+        sy_act_jp += ws(k, pj) * wy(k, pp);
       }
-      wn(a, b) = yzy / theta + (a == b ? bfgs.sy(a, a) : 0.0);
-      wn(col + a, col + b) = theta * sas;
+      yzy_(p, j) = yzy_(j, p) = yy;
+      sas_(p, j) = sas_(j, p) = ss;
+      mix_(p, j) = (p > j) ? sy_act_pj : sy_free_pj;
+      mix_(j, p) = (j > p) ? sy_act_jp : sy_free_jp;
     }
-    // (1,2) block, entry (a, b) = -L_a(b, a) + R_z(b, a).
-    for (int b = 0; b < col; ++b) {
-      const int pb = bfgs.column(b);
-      double sum = 0.0;
-      if (b > a) {
-        for (int i = nfree; i < N; ++i) {
-          const int k = index(i);
-          sum -= ws(k, pb) * wy(k, pa);
-        }
-      } else {
-        for (int i = 0; i < nfree; ++i) {
-          const int k = index(i);
-          sum += ws(k, pb) * wy(k, pa);
-        }
+  }
+
+  bool form_and_factor(const CompactBfgs<N, M>& bfgs, SubspaceWork<N, M>& w) noexcept {
+    const int col = bfgs.col();
+    const double theta = bfgs.theta();
+    auto& wn = w.wn;
+    // Upper triangle of [ D + Y'ZZ'Y/theta   -L_a' + R_z' ]
+    //                   [ .                 theta S'AA'S ]
+    for (int a = 0; a < col; ++a) {
+      for (int b = a; b < col; ++b) {
+        wn(a, b) = yzy_(b, a) / theta + (a == b ? bfgs.sy(a, a) : 0.0);
+        wn(col + a, col + b) = theta * sas_(b, a);
       }
-      wn(a, col + b) = sum;
+      for (int b = 0; b < col; ++b) wn(a, col + b) = (b > a) ? -mix_(b, a) : mix_(b, a);
     }
-  }
-  // U = [ L1'  L1^-1 (-L_a' + R_z') ]  with L1 L1' = D + Y'ZZ'Y/theta and
-  //     [ 0    L2'                  ]  L2 L2' = theta S'AA'S + (L1^-1 B)'(L1^-1 B).
-  if (!cholesky_upper(wn, 0, col)) return false;
-  for (int js = col; js < 2 * col; ++js) {
-    for (int i = 0; i < col; ++i) {  // forward substitution with L1 = (upper factor)'
-      double s = wn(i, js);
-      for (int k = 0; k < i; ++k) s -= wn(k, i) * wn(k, js);
-      wn(i, js) = s / wn(i, i);
+    // U = [ L1'  L1^-1 (-L_a' + R_z') ]  with L1 L1' = D + Y'ZZ'Y/theta and
+    //     [ 0    L2'                  ]  L2 L2' = theta S'AA'S + (L1^-1 B)'(L1^-1 B).
+    if (!cholesky_upper(wn, 0, col)) return false;
+    for (int js = col; js < 2 * col; ++js) {
+      for (int i = 0; i < col; ++i) {  // forward substitution with L1 = (upper factor)'
+        double s = wn(i, js);
+        for (int k = 0; k < i; ++k) s -= wn(k, i) * wn(k, js);
+        wn(i, js) = s / wn(i, i);
+      }
     }
-  }
-  for (int is = col; is < 2 * col; ++is) {
-    for (int js = is; js < 2 * col; ++js) {
-      double s = 0.0;
-      for (int k = 0; k < col; ++k) s += wn(k, is) * wn(k, js);
-      wn(is, js) += s;
+    for (int is = col; is < 2 * col; ++is) {
+      for (int js = is; js < 2 * col; ++js) {
+        double s = 0.0;
+        for (int k = 0; k < col; ++k) s += wn(k, is) * wn(k, js);
+        wn(is, js) += s;
+      }
     }
+    return cholesky_upper(wn, col, col);
   }
-  return cholesky_upper(wn, col, col);
-}
+
+  Eigen::Matrix<double, M, M> yzy_, sas_, mix_;
+  IndexVector mask_;     // free flags the products were formed for
+  IndexVector changed_;  // variables whose free flag changed
+  int valid_ = 0;        // leading pairs whose products are current for mask_
+};
 
 /// r = -Z'(g + theta (z - x) - W M c) on the free coordinates (eq. 5.5 negated). Reference cmprlb.
 template <int N, int M>
