@@ -10,9 +10,10 @@ endif()
 if(OGPOE_SANITIZE)
   return()  # sanitizer runtimes cannot be linked statically; the release build runs the HIL test
 endif()
-set(OGPOE_HIL_PAYLOAD ogpoe_hil_master ogpoe_hil_drives ogpoe_hil_tracker ogpoe_hil_candump_check)
+set(OGPOE_HIL_PAYLOAD ogpoe_hil_master ogpoe_hil_drives ogpoe_hil_tracker ogpoe_hil_candump_check
+    ogpoe_hil_socketcan)
 
-foreach(prog IN ITEMS master drives tracker candump_check)
+foreach(prog IN ITEMS master drives tracker candump_check socketcan)
   add_executable(ogpoe_hil_${prog} hil_${prog}.cpp)
   target_link_libraries(ogpoe_hil_${prog} PRIVATE ogpoe::hal ogpoe::sim_devices)
   ogpoe_apply_warnings(ogpoe_hil_${prog})

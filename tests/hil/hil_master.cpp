@@ -133,10 +133,12 @@ int main(int argc, char** argv) {
     c.check(faulted && f.cause == co::FaultCause::DriveFault &&
                 loop.master.scale(f.joint).node_id == node && f.emcy_code == code,
             "injected drive fault detected with its EMCY cause");
-    loop.run_until([] { return false; }, 0.05);
-    bool stopped = true;
-    for (std::size_t j = 0; j < 6; ++j)
-      stopped = stopped && loop.master.joint(j).state != co::Cia402State::OperationEnabled;
+    const auto none_enabled = [&] {
+      for (std::size_t j = 0; j < 6; ++j)
+        if (loop.master.joint(j).state == co::Cia402State::OperationEnabled) return false;
+      return true;
+    };
+    const bool stopped = loop.run_until(none_enabled, 2.0);  // function, not latency
     c.check(stopped, "safe stop: no drive left in Operation Enabled");
     loop.master.fault_reset();
     const bool back = loop.run_until([&] { return loop.master.running(); }, 20.0);

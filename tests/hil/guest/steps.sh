@@ -14,6 +14,8 @@ step() {
   [ "$rc" -eq 0 ] || fails=$((fails + 1))
 }
 
+step socketcan_vcan ./ogpoe_hil_socketcan vcan0
+
 # Record the bus with can-utils (an independent recorder), then run master against drives.
 candump -L vcan0 > /tmp/bus.log 2> /tmp/candump.err &
 CANDUMP=$!
