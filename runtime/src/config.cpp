@@ -132,6 +132,7 @@ const std::map<std::string, Setter>& setters() {
       {"rt_priority", int_key(&RuntimeConfig::rt_priority, 1, 99)},
       {"rt_cpu", int_key(&RuntimeConfig::rt_cpu, -1, 1023)},
       {"max_consecutive_overruns", int_key(&RuntimeConfig::max_consecutive_overruns, 0, 1000000)},
+      {"cpu_dma_latency_us", int_key(&RuntimeConfig::cpu_dma_latency_us, -1, 1000000)},
       {"n_init", int_key(&RuntimeConfig::n_init, 1, 100000)},
       {"n_new", int_key(&RuntimeConfig::n_new, 1, 100000)},
       {"init_timeout_ms", int_key(&RuntimeConfig::init_timeout_ms, 1, 3600000)},

@@ -1,5 +1,6 @@
 #include "ogpoe/runtime/realtime.hpp"
 
+#include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
@@ -27,6 +28,25 @@ void lock_process_memory(RtSetupReport& report) noexcept {
   } else {
     report.add("mlockall(MCL_CURRENT|MCL_FUTURE)", errno);
   }
+}
+
+int request_cpu_dma_latency(int us, RtSetupReport& report) noexcept {
+  const int fd = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    report.add("open(/dev/cpu_dma_latency)", errno);
+    return -1;
+  }
+  const std::int32_t value = us;
+  if (::write(fd, &value, sizeof(value)) != static_cast<ssize_t>(sizeof(value))) {
+    report.add("write(/dev/cpu_dma_latency)", errno);
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+void release_cpu_dma_latency(int fd) noexcept {
+  if (fd >= 0) ::close(fd);
 }
 
 // noinline + an empty asm that "uses" the buffer: the compiler must really write every page of

@@ -25,6 +25,7 @@ struct RuntimeConfig {
   int rt_priority = 80;  ///< overrides kThreadTable's RT loop priority
   int rt_cpu = 1;        ///< overrides kThreadTable's RT loop CPU; -1 = no affinity
   std::uint32_t max_consecutive_overruns = 0;  ///< 0 = never fault on overruns (they are counted)
+  int cpu_dma_latency_us = 0;  ///< PM QoS request held while running; -1 = leave it alone
   // model / worker
   int n_init = 50;  ///< samples collected during initialisation (the first batch)
   int n_new = 10;   ///< samples per later batch

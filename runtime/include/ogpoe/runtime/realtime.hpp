@@ -28,6 +28,11 @@ struct RtSetupReport {
 
 /// mlockall(MCL_CURRENT | MCL_FUTURE) for the whole process.
 void lock_process_memory(RtSetupReport& report) noexcept;
+/// Holds a PM QoS request on /dev/cpu_dma_latency (as cyclictest does): the CPUs then avoid
+/// idle states whose exit latency exceeds `us`, which otherwise adds to every wake-up. The request
+/// lasts while the returned descriptor is open; -1 (and a line in `report`) on failure.
+int request_cpu_dma_latency(int us, RtSetupReport& report) noexcept;
+void release_cpu_dma_latency(int fd) noexcept;
 /// Touches `bytes` of the calling thread's stack so later use takes no page faults.
 void prefault_stack(std::size_t bytes) noexcept;
 /// Applies name, affinity, policy/priority of `spec` (priority/cpu overridable: pass >= 0 / >= -1)

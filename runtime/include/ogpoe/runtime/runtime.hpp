@@ -116,6 +116,18 @@ class Runtime {
       }
       log_(std::string("best-effort realtime: ") + process.text);
     }
+    int dma_fd = -1;
+    if (cfg_.cpu_dma_latency_us >= 0) {
+      RtSetupReport qos{};
+      dma_fd = request_cpu_dma_latency(cfg_.cpu_dma_latency_us, qos);
+      if (!qos.ok) {
+        if (cfg_.realtime == RealtimeMode::Enforce) {
+          log_(std::string("realtime set-up failed: ") + qos.text);
+          return 1;
+        }
+        log_(std::string("best-effort realtime: ") + qos.text);
+      }
+    }
     if (handle_signals) install_stop_signal_handlers(&signal_stop_);
     if (resumed_sequence_ != 0) worker_->publish_current();
 
@@ -169,6 +181,7 @@ class Runtime {
     if (telemetry_ring_) telemetry_.drain(*telemetry_ring_);
     telemetry_.close();
     if (handle_signals) remove_stop_signal_handlers();
+    release_cpu_dma_latency(dma_fd);
     clock_ = nullptr;
     return rc;
   }
