@@ -57,6 +57,21 @@ void BM_CtrSolvePathFollowing(benchmark::State& state) {
 }
 BENCHMARK(BM_CtrSolvePathFollowing)->Arg(600)->Arg(6000);
 
+// One dual-number shot of the six torsion states (the unit of Newton work in free space).
+void BM_CtrTorsionShot(benchmark::State& state) {
+  const auto traj = trajectory(600);
+  const CosseratModel model(rucker2010_design());
+  Vec3 r;
+  Eigen::Matrix3d jac;
+  std::size_t k = 0;
+  timed_loop(state, [&] {
+    model.torsion_residual(traj[k], Vec3(0.5, -0.3, 0.1), r, jac);
+    benchmark::DoNotOptimize(r);
+    k = (k + 1) % traj.size();
+  });
+}
+BENCHMARK(BM_CtrTorsionShot);
+
 void BM_CtrSolveCold(benchmark::State& state) {
   const auto traj = trajectory(600);
   CosseratModel model(rucker2010_design());

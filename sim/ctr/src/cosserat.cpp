@@ -68,6 +68,7 @@ CosseratModel::CosseratModel(const RobotDesign& design, const SolverOptions& opt
   options_.steps_per_segment =
       std::clamp(options_.steps_per_segment, 1, SolverOptions::kMaxStepsPerSegment);
   options_.max_iterations = std::max(options_.max_iterations, 1);
+  options_.max_substeps = std::clamp(options_.max_substeps, 1, SolverOptions::kMaxSubsteps);
   for (int i = 0; i < kTubes; ++i) {
     const TubeParams& t = design.tubes[static_cast<std::size_t>(i)];
     tubes_[i] = detail::TubeConst{t.length_m, t.curved_length_m, t.curvature_per_m,
@@ -124,7 +125,7 @@ int CosseratModel::substeps(const JointVector& from, const JointVector& to) cons
   const JointVector dq = to - from;
   const double n = std::max(dq.head<3>().cwiseAbs().maxCoeff() / options_.continuation_step_m,
                             dq.tail<3>().cwiseAbs().maxCoeff() / options_.continuation_step_rad);
-  return std::clamp(static_cast<int>(std::ceil(n)), 1, SolverOptions::kMaxSubsteps);
+  return std::clamp(static_cast<int>(std::ceil(n)), 1, options_.max_substeps);
 }
 
 Status CosseratModel::follow(const JointVector& from, const JointVector& to, Vec3& uz0,
@@ -149,7 +150,7 @@ Status CosseratModel::solve(const JointVector& q, TipState& out) noexcept {
   // Path following: the equilibrium is continued along the joint-space segment from the previous
   // configuration, so the model stays on the branch a continuously moving robot stays on.
   if (has_last_) s = follow(last_q_, q, uz, iterations, residual);
-  if (s != Status::Ok) {
+  if (s != Status::Ok && (options_.allow_cold_restart || !has_last_)) {
     // Canonical cold start: the tubes aligned at tube 3's angle have zero torsion exactly; open
     // the relative rotations from there (as if the robot had been rotated into q).
     JointVector aligned = q;
@@ -158,7 +159,7 @@ Status CosseratModel::solve(const JointVector& q, TipState& out) noexcept {
     uz.setZero();
     s = follow(aligned, q, uz, iterations, residual);
   }
-  if (s != Status::Ok) {  // last resort: plain Newton from zero torsion
+  if (s != Status::Ok && options_.allow_cold_restart) {  // last resort: plain Newton from zero
     uz.setZero();
     s = solve_torsion(q, uz, iterations, residual);
   }

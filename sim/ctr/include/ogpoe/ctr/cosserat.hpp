@@ -26,6 +26,11 @@ struct SolverOptions {
   double tolerance = 1e-10;           ///< max-norm of the boundary residuals (1/m; m for contact)
   double continuation_step_m = 1e-3;  ///< path-following sub-step in translation
   double continuation_step_rad = 0.05;  ///< path-following sub-step in rotation (~3 deg)
+  int max_substeps = 32;                ///< path-following sub-steps per solve (<= kMaxSubsteps)
+  /// After a failed path-following attempt, retry from the aligned (zero-torsion) configuration
+  /// and then with plain Newton. Off: a solve costs at most max_substeps x max_iterations Newton
+  /// iterations (one dual-number shot each, plus line-search shots) and then reports failure.
+  bool allow_cold_restart = true;
   static constexpr int kMaxStepsPerSegment = 64;
   static constexpr int kMaxSubsteps = 32;  ///< bound on path-following sub-steps per solve
 };
