@@ -35,7 +35,7 @@ TEST(CtrConvergence, ColdSolvesConvergeEverywhereInTheLimits) {
     worst_iterations = std::max(worst_iterations, tip.iterations);
   }
   // Bounded: a cold start opens the relative rotations in at most kMaxSubsteps stages of a few
-  // Newton iterations each (measured worst case ~120 in 2000 samples).
+  // Newton iterations each (measured worst case 123 in 2000 samples).
   EXPECT_LE(worst_iterations, 4 * SolverOptions::kMaxSubsteps);
 }
 
@@ -59,7 +59,7 @@ TEST(CtrConvergence, PathFollowingAlongTheWorkspaceTrajectoryIsCheapAndContinuou
       prev = tip.position_m;
     }
   }
-  EXPECT_LE(worst, 12);       // measured: <= 8 (1-2 sub-steps of 2-4 iterations)
+  EXPECT_LE(worst, 12);       // measured 6 (1-2 sub-steps of 2-4 iterations)
   EXPECT_LT(max_step, 4e-3);  // measured 2.3 mm: no jump to another equilibrium branch
 }
 
