@@ -77,3 +77,43 @@ TEST(CtrConvergence, RejectsBadJointValues) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CtrConvergence, RealTimeOptionsBoundTheWorkAndStillTrackTheTrajectory) {
+  const RobotDesign d = rucker2010_design();
+  std::vector<JointVector> traj(6 * kWorkspacePoints);  // 1 kHz-like increments
+  workspace_trajectory(d, JointLimits{}, traj.data(), static_cast<int>(traj.size()));
+  SolverOptions rt;
+  rt.allow_cold_restart = false;
+  rt.max_substeps = 2;
+  rt.max_iterations = 8;
+  CosseratModel bounded(d, rt), reference(d);
+  for (const JointVector& q : traj) {
+    TipState a, b;
+    ASSERT_EQ(bounded.solve(q, a), Status::Ok);
+    ASSERT_EQ(reference.solve(q, b), Status::Ok);
+    EXPECT_LE(a.iterations, rt.max_substeps * rt.max_iterations);
+    EXPECT_LT((a.position_m - b.position_m).norm(), 1e-9);  // same branch, same answer
+  }
+}
+
+TEST(CtrConvergence, BackboneEndsAtTheTipAndHasTheRightLength) {
+  const RobotDesign d = rucker2010_design();
+  CosseratModel model(d);
+  const JointVector q = rucker2010_home() + (JointVector() << 0, 0, 0, 0.6, -0.4, 0.1).finished();
+  TipState tip;
+  ASSERT_EQ(model.solve(q, tip), Status::Ok);
+  static Backbone bb;
+  model.backbone(q, bb);
+  ASSERT_EQ(bb.count, 6 * model.options().steps_per_segment + 1);
+  EXPECT_EQ(bb.points_m[0], Vec3::Zero());
+  EXPECT_LT((bb.points_m[bb.count - 1] - tip.position_m).norm(), 1e-15);
+  double chord = 0.0;
+  for (int k = 1; k < bb.count; ++k) chord += (bb.points_m[k] - bb.points_m[k - 1]).norm();
+  const double length = q[0] + d.tubes[0].length_m;  // tube 1's tip is the distal end
+  EXPECT_LT(chord, length + 1e-9);                   // chords are shorter than the arc...
+  EXPECT_GT(chord, length * (1.0 - 1e-3));           // ...but not by much at this resolution
+}
+
+}  // namespace
