@@ -5,8 +5,8 @@ namespace ogpoe::ctr {
 
 RobotDesign rucker2010_design() noexcept {
   RobotDesign d;
-  // Rucker, Jones & Webster 2010, Table I (E and G as identified for each tube in that paper; the
-  // same numbers are used by the open three-tube models of Khadem et al. 2018).
+  // Geometry and curvature: Rucker, Jones & Webster 2010, Table I. E and G: the per-tube values
+  // distributed with the open three-tube models of this robot (Khadem et al. 2018).
   d.tubes[0] = TubeParams{0.431, 0.103, 21.3, 1.10e-3, 0.70e-3, 6.4359738368e10, 2.5091302912e10};
   d.tubes[1] = TubeParams{0.332, 0.113, 13.108, 1.80e-3, 1.40e-3, 5.2548578304e10, 2.1467424256e10};
   d.tubes[2] = TubeParams{0.174, 0.134, 3.5, 2.40e-3, 2.00e-3, 4.7163091968e10, 2.9788923392e10};

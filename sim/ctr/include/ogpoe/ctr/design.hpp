@@ -50,7 +50,8 @@ struct RobotDesign {
 
 /// The three-tube prototype of Rucker, Jones & Webster 2010 (IEEE T-RO 26(5):769-780, Table I):
 /// lengths 431/332/174 mm, precurved lengths 103/113/134 mm, curvatures 21.3/13.108/3.5 1/m,
-/// ID/OD 0.70/1.10, 1.40/1.80, 2.00/2.40 mm, and the per-tube E and G identified in that paper.
+/// ID/OD 0.70/1.10, 1.40/1.80, 2.00/2.40 mm; per-tube E and G as distributed with the open
+/// three-tube models of this robot (Khadem et al. 2018). See docs/ctr.md.
 RobotDesign rucker2010_design() noexcept;
 
 /// Home configuration of that prototype (tube tips at 145.2, 129.5, 79.5 mm, all rotations 0).
