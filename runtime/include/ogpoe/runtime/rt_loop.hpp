@@ -106,7 +106,7 @@ class RtLoop {
     // ---- read ----
     const IoResult rr = p_.io.read(joints_, tracker_);
     const std::int64_t t_read = p_.clock.now_ns();
-    if (rr == IoResult::Error) fault(Reason::IoError, t_read, true);
+    if (rr == IoResult::Error) io_fault(t_read);
     const bool new_frame = tracker_.valid && (!have_frame_ || tracker_.frame != last_frame_);
     if (tracker_.valid) {
       have_frame_ = true;
@@ -159,7 +159,7 @@ class RtLoop {
     const std::int64_t t_safety = p_.clock.now_ns();
 
     // ---- write ----
-    if (p_.io.write(command) == IoResult::Error) fault(Reason::IoError, t_safety, false);
+    if (p_.io.write(command) == IoResult::Error) io_fault(t_safety);
     const std::int64_t t_write = p_.clock.now_ns();
 
     st.timing[Stage::Read].record(t_read - t_wake);
@@ -217,11 +217,11 @@ class RtLoop {
     if (v < -2147483647LL) return -2147483647;
     return static_cast<std::int32_t>(v);
   }
-  void fault(Reason r, std::int64_t t_ns, bool on_read) noexcept {
-    (void)on_read;
+  /// A failed read or write: counted, hold from now on, latched I/O fault.
+  void io_fault(std::int64_t t_ns) noexcept {
     add(p_.status.io_errors, 1);
-    safety_.latch(r);
-    p_.status.machine.fault(r, tick_, t_ns);
+    safety_.latch(Reason::IoError);
+    p_.status.machine.fault(Reason::IoError, tick_, t_ns);
   }
 
   void initialisation_step(const Snapshot* model, std::int64_t now, StepOutput& out) noexcept {

@@ -175,6 +175,8 @@ class Runtime {
     }
     workers_stop_.store(true, std::memory_order_release);
     pthread_join(trainer, nullptr);
+    if (!trainer_report_.ok)  // logged here: the log callback only ever runs on this thread
+      log_(std::string("trainer thread set-up (best effort): ") + trainer_report_.text);
     if (have_logger) pthread_join(logger, nullptr);
     if (have_op) pthread_join(op, nullptr);
     if (operator_) operator_->close();  // the link lives as long as the loop
@@ -248,9 +250,8 @@ class Runtime {
 
   static void* trainer_main(void* self) {
     auto* r = static_cast<Runtime*>(self);
-    RtSetupReport rep{};
     configure_this_thread(thread_spec(ThreadId::Trainer), thread_spec(ThreadId::Trainer).priority,
-                          thread_spec(ThreadId::Trainer).cpu, rep);
+                          thread_spec(ThreadId::Trainer).cpu, r->trainer_report_);
     r->worker_->run(r->workers_stop_);
     return nullptr;
   }
@@ -296,6 +297,7 @@ class Runtime {
   LoopClock* clock_ = nullptr;
   std::uint64_t max_ticks_ = 0;
   RtSetupReport rt_report_{};
+  RtSetupReport trainer_report_{};
   bool rt_refused_ = false;
   std::atomic<bool> rt_setup_done_{false};
   std::atomic<bool> rt_done_{false};
