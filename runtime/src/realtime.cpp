@@ -23,6 +23,12 @@ void RtSetupReport::add(const char* what, int err) noexcept {
 }
 
 void lock_process_memory(RtSetupReport& report) noexcept {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  // The sanitizers reserve terabytes of shadow address space; locking it is neither possible nor
+  // wanted. Sanitizer builds are for correctness, never for real-time runs.
+  report.add("mlockall skipped in a sanitizer build", ENOTSUP);
+  return;
+#endif
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     report.locked = true;
   } else {

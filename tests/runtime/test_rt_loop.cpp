@@ -322,6 +322,10 @@ TEST(RuntimeRealtime, ShortRunThroughTheThreadTable) {
   EXPECT_GT(st.init_samples.load(), 0u);
   EXPECT_EQ(rt.telemetry().written(), 1500u - st.telemetry_dropped.load());
   EXPECT_EQ(st.telemetry_dropped.load(), 0u);
+  // Where the process may use SCHED_FIFO (root / CAP_SYS_NICE), the RT thread really got it.
+  if (have_rt_privileges()) {
+    EXPECT_TRUE(rt.rt_report().fifo) << rt.rt_report().text;
+  }
   for (const std::string& m : logs) std::printf("runtime: %s\n", m.c_str());
 }
 
