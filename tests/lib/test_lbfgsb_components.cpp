@@ -116,7 +116,7 @@ TEST(LbfgsbCompact, IncrementalReducedMatrixEqualsFreshFactorisation) {
     const Eigen::MatrixXd Uf = wf.wn.topLeftCorner(c2, c2).triangularView<Eigen::Upper>();
     EXPECT_LT((Ui - Uf).cwiseAbs().maxCoeff(), 1e-10 * Uf.cwiseAbs().maxCoeff()) << "step " << step;
 
-    // And K = U' diag(-I, I) U equals M^-1 - W'ZZ'W / theta (BLNZ95 eq. 5.10).
+    // And K = U' diag(-I, I) U equals M^-1 - W'ZZ'W / theta (docs/lbfgsb.md (12)-(13)).
     Eigen::MatrixXd W, Mmid;
     dense_compact(bfgs, W, Mmid);
     Eigen::MatrixXd ZZ = Eigen::MatrixXd::Zero(kN, kN);

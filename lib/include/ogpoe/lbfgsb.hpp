@@ -4,10 +4,10 @@
 // Nocedal (2011), ACM TOMS 38(1) — the algorithm of the reference Fortran code v3.0. See
 // docs/lbfgsb.md for the equations and the comparison with SciPy.
 //
-// Capacity is compile time: the whole workspace (about 2 N Memory + 16 N doubles) lives inside the
-// object, so minimize() never allocates, throws or calls the OS. Construct once, minimise many
-// times. At N = 1073 the object is ~290 KiB: place it in static storage or inside a long-lived
-// owner, not on a small stack.
+// Capacity is compile time: the whole workspace (2 N Memory + 12 N doubles and 7 N ints) lives
+// inside the object, so minimize() never allocates, throws or calls the OS. Construct once,
+// minimise many times. At N = 1073, Memory = 10 the object is 313,888 bytes: place it in static
+// storage or in a long-lived owner, not on a small stack.
 #pragma once
 
 #include <Eigen/Core>
@@ -191,7 +191,8 @@ class Lbfgsb {
         continue;
       }
 
-      // --- Line search along d = z - x, the step limited by the box. ---
+      // --- Line search along d = z - x, the step limited by the box (docs/lbfgsb.md (15)-(16)).
+      // ---
       d_ = z_ - x;
       const double dtd = d_.squaredNorm();
       const double dnorm = std::sqrt(dtd);
@@ -276,7 +277,7 @@ class Lbfgsb {
         continue;
       }
 
-      // --- New iterate: stopping rules (reference code v3.0). ---
+      // --- New iterate: stopping rules (18) of the reference code v3.0. ---
       ++iter;
       pg = projected_gradient_norm(x, g_, lower, upper, nbd_);
       if (pg <= options.pgtol) return finish(LbfgsbStatus::Converged, f, pg);
@@ -284,7 +285,8 @@ class Lbfgsb {
         return finish(LbfgsbStatus::Converged, f, pg);
       if (iter >= options.max_iterations) return finish(LbfgsbStatus::MaxIterations, f, pg);
 
-      // --- BFGS update with s = stp d, y = g - g_old; skipped unless s'y > eps (-g_old's). ---
+      // --- BFGS update with s = stp d, y = g - g_old; skipped unless s'y > eps (-g_old's) (17).
+      // ---
       y_ = g_ - g_prev_;
       const double yty = y_.squaredNorm();
       double sty;

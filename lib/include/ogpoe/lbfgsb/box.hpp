@@ -28,7 +28,8 @@ enum VarState : int {
   kFixed = 3,            ///< lower == upper: never moves
 };
 
-/// ||P(x - g) - x||_inf, the stationarity measure of the bound-constrained problem (BLNZ95 §6).
+/// ||P(x - g) - x||_inf, the stationarity measure of the bound-constrained problem (docs/lbfgsb.md
+/// (18)).
 template <int N>
 double projected_gradient_norm(const Eigen::Matrix<double, N, 1>& x,
                                const Eigen::Matrix<double, N, 1>& g,

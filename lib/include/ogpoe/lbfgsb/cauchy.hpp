@@ -1,12 +1,13 @@
-// Generalized Cauchy point (BLNZ95 §4): the first local minimiser of the quadratic model
-//   m(x) = f + g'(x - x_k) + 1/2 (x - x_k)' B (x - x_k)                                  (4.1)
-// along the projected steepest-descent path x(t) = P(x_k - t g, l, u)                     (4.2)
-// The path is piecewise linear; its breakpoints t_i (4.3) are visited in increasing order with an
+// Generalized Cauchy point (BLNZ95 §4; equation numbers are those of docs/lbfgsb.md): the first
+// local minimiser of the quadratic model
+//   m(x) = f + g'(x - x_k) + 1/2 (x - x_k)' B (x - x_k)                                  (2)
+// along the projected steepest-descent path x(t) = P(x_k - t g, l, u)                     (7)
+// The path is piecewise linear; its breakpoints t_i (7) are visited in increasing order with an
 // in-place binary heap over a fixed index array (no sorting, no allocation: only the breakpoints
 // actually passed are popped). On each segment the model is the 1-D quadratic
-//   f'(dt) = f1 + dt f2,   minimiser dt* = -f1 / f2 (4.5)-(4.8)
+//   f'(dt) = f1 + dt f2,   minimiser dt* = -f1 / f2 (8)
 // and f1, f2 are updated in O(m) per breakpoint through c = W'(x(t) - x_k) and p = W'd
-// (4.9)-(4.11).
+// (9).
 #pragma once
 
 #include <Eigen/Core>
@@ -67,7 +68,7 @@ struct CauchyWork {
   Eigen::Matrix<double, N, 1> d;      // projected steepest-descent direction on the current segment
   Eigen::Matrix<double, N, 1> t;      // breakpoints (heap)
   Eigen::Matrix<int, N, 1> order;     // variable index of each breakpoint
-  Eigen::Matrix<double, 2 * M, 1> p;  // W'd                                          (4.9)
+  Eigen::Matrix<double, 2 * M, 1> p;  // W'd                                          (8)
   Eigen::Matrix<double, 2 * M, 1> c;  // W'(x^c - x_k), output used by the subspace step
   Eigen::Matrix<double, 2 * M, 1> wbp;  // row b of W
   Eigen::Matrix<double, 2 * M, 1> v;    // M times a 2m vector
@@ -119,7 +120,7 @@ bool generalized_cauchy_point(const Eigen::Matrix<double, N, 1>& x,
     }
     w.d(i) = neggi;
     f1 -= neggi * neggi;
-    if (has_lower(nbd(i)) && neggi < 0.0) {  // breakpoint (4.3) at the lower bound
+    if (has_lower(nbd(i)) && neggi < 0.0) {  // breakpoint (7) at the lower bound
       w.order(nbreak) = i;
       w.t(nbreak) = (x(i) - lower(i)) / (-neggi);
       if (nbreak == 0 || w.t(nbreak) < bkmin) {
@@ -143,13 +144,13 @@ bool generalized_cauchy_point(const Eigen::Matrix<double, N, 1>& x,
   xcp = x;
   if (nbreak == 0 && free_no_break == 0) return true;  // d = 0: x is the Cauchy point
 
-  // p = W'd (4.9), with W = [Y, theta S].
+  // p = W'd (8), with W = [Y, theta S].
   for (int j = 0; j < col; ++j) {
     const int cj = bfgs.column(j);
     w.p(j) = bfgs.wy().col(cj).dot(w.d);
     w.p(col + j) = theta * bfgs.ws().col(cj).dot(w.d);
   }
-  double f2 = -theta * f1;  // f''(0) = theta d'd - p'Mp                                  (4.6)
+  double f2 = -theta * f1;  // f''(0) = theta d'd - p'Mp                                  (8)
   const double f2_org = f2;
   if (col > 0) {
     if (!bfgs.times_middle(w.p, w.v)) return false;
@@ -202,7 +203,7 @@ bool generalized_cauchy_point(const Eigen::Matrix<double, N, 1>& x,
         break;
       }
       const double dibp2 = dibp * dibp;
-      // Segment update of f' and f'' (BLNZ95 eqs. 4.10, 4.11).
+      // Segment update of f' and f'' (9).
       f1 = f1 + dt * f2 + dibp2 - theta * dibp * zibp;
       f2 = f2 - theta * dibp2;
       if (col > 0) {

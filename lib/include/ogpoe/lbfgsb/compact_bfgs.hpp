@@ -1,6 +1,6 @@
 // Compact limited-memory BFGS matrix (Byrd, Nocedal & Schnabel 1994; BLNZ95 §3):
-//   B = theta I - W M W',  W = [Y  theta S]  (n x 2m),                                   (3.2)
-//   M = [ -D   L'        ]^-1                                                            (3.3)
+//   B = theta I - W M W',  W = [Y  theta S]  (n x 2m),                                   (4)
+//   M = [ -D   L'        ]^-1                                                            (5)
 //       [  L   theta S'S ]
 // with D = diag(s_i' y_i) and L the strictly lower triangle of S'Y. The pairs live in a ring buffer
 // of m columns; S'Y (lower triangle) and S'S (upper triangle) are updated in O(n m) per iteration.
@@ -37,7 +37,7 @@ class CompactBfgs {
   double sy(int i, int j) const noexcept { return sy_(i, j); }
 
   /// Appends the pair (s, y) with s'y = sty > 0, y'y = yty, s's = sts (dropping the oldest when
-  /// full) and sets theta = y'y / s'y (BLNZ95 eq. 3.6 scaling). Reference routine matupd.
+  /// full) and sets theta = y'y / s'y (docs/lbfgsb.md (6)). Reference routine matupd.
   /// Returns true when the oldest pair was dropped.
   bool update(const Vector& s, const Vector& y, double sty, double yty, double sts) noexcept {
     int tail;

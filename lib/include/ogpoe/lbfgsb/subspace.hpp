@@ -1,11 +1,11 @@
 // Subspace minimisation over the variables free at the Cauchy point (BLNZ95 §5.1, direct primal
-// method), with the Morales & Nocedal (2011) correction.
+// method), with the Morales & Nocedal (2011) correction. Equation numbers: docs/lbfgsb.md.
 //
 // With Z the n x t selection of the free variables, the reduced model is minimised by
-//   d^u = -B_hat^-1 r^c,   B_hat = Z'BZ = theta I - Z'W M W'Z,                            (5.4)
-//   r^c = Z'(g + theta (x^c - x) - W M c),                                                (5.5)
+//   d^u = -B_hat^-1 r^c,   B_hat = Z'BZ = theta I - Z'W M W'Z,                            (11)
+//   r^c = Z'(g + theta (x^c - x) - W M c),                                                (10)
 // and by Sherman-Morrison-Woodbury
-//   B_hat^-1 = 1/theta I + 1/theta^2 Z'W K^-1 W'Z,  K = M^-1 - 1/theta W'ZZ'W,            (5.10)
+//   B_hat^-1 = 1/theta I + 1/theta^2 Z'W K^-1 W'Z,  K = M^-1 - 1/theta W'ZZ'W,            (12)
 //   K = [ -D - Y'ZZ'Y/theta   L_a' - R_z'   ]
 //       [  L_a - R_z          theta S'AA'S  ]
 // where A selects the active variables, L_a is the strict lower triangle of S'AA'Y and R_z the
@@ -13,7 +13,7 @@
 // (reference routine formk); its blocks are updated incrementally, so an iteration costs
 // O(n m + m^3), never an n x n or t x t matrix.
 //
-// Morales & Nocedal (2011): instead of truncating the step at the first bound (BLNZ95 eq. 5.8),
+// Morales & Nocedal (2011): instead of truncating the step at the first bound (BLNZ95 §5.1),
 // project x^c + d^u onto the box; keep the projection if it is a descent direction from x_k,
 // otherwise fall back to the truncated step.
 #pragma once
@@ -60,7 +60,7 @@ class ReducedMiddle {
   }
 
   /// Brings the products up to date for the free set index(0 .. nfree-1) (active set
-  /// index(nfree .. N-1), membership flags in `free_flag`), then forms and factors K (eq. 5.10).
+  /// index(nfree .. N-1), membership flags in `free_flag`), then forms and factors K (12)-(13).
   /// False when K is numerically singular.
   bool factor(const CompactBfgs<N, M>& bfgs, const IndexVector& index, int nfree,
               const IndexVector& free_flag, SubspaceWork<N, M>& w) noexcept {
@@ -172,7 +172,7 @@ class ReducedMiddle {
   int valid_ = 0;        // leading pairs whose products are current for mask_
 };
 
-/// r = -Z'(g + theta (z - x) - W M c) on the free coordinates (eq. 5.5 negated). Reference cmprlb.
+/// r = -Z'(g + theta (z - x) - W M c) on the free coordinates ((10) negated). Reference cmprlb.
 template <int N, int M>
 bool reduced_gradient(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N, 1>& x,
                       const Eigen::Matrix<double, N, 1>& g, const Eigen::Matrix<double, N, 1>& z,
@@ -228,7 +228,7 @@ bool subspace_step(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N,
   if (!solve_upper_transposed(w.wn, 0, 2 * col, w.wv, 0)) return false;
   for (int j = 0; j < col; ++j) w.wv(j) = -w.wv(j);
   if (!solve_upper(w.wn, 0, 2 * col, w.wv, 0)) return false;
-  // d = (1/theta) r + (1/theta^2) Z'W wv  (eq. 5.10 applied to r).
+  // d = (1/theta) r + (1/theta^2) Z'W wv  ((12) applied to r).
   for (int j = 0; j < col; ++j) {
     const int pj = bfgs.column(j);
     const double a1 = w.wv(j) / theta;
@@ -269,7 +269,7 @@ bool subspace_step(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N,
   double dd = 0.0;
   for (int i = 0; i < N; ++i) dd += (z(i) - x(i)) * g(i);
   if (dd <= 0.0) return true;
-  // Otherwise: the truncated step z + alpha d, alpha = max{a <= 1 : feasible} (BLNZ95 eq. 5.8).
+  // Otherwise: the truncated step z + alpha d, alpha = max{a <= 1 : feasible} (14).
   z = w.xp;
   double alpha = 1.0;
   double temp1 = alpha;

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "ogpoe/sparse_gp/predictor.hpp"
 #include "ogpoe/sparse_gp/types.hpp"
 
 namespace ogpoe {
@@ -48,26 +49,18 @@ class SparseGpExpert {
   template <class DX>
   Prediction predict(const Eigen::MatrixBase<DX>& x) const noexcept {
     Prediction out;
-    const double sf2 = hyper.kernel.signal_variance();
-    out.prior_variance = sf2;
-    out.noise_variance = hyper.noise_variance();
-    if (!has_posterior) {
-      out.latent_variance = sf2;
-      mean_function.evaluate(x.derived().data(), out.mean.data());
-      return out;
+    if (has_posterior) {
+      out = detail::predict_from_cache<D, M, R>(hyper.kernel.log_sf2, hyper.log_sn2,
+                                                inverse_lengthscale, Z_scaled, Z_scaled_sq, alpha,
+                                                Cvar, x);
+    } else {
+      out.prior_variance = out.latent_variance = hyper.kernel.signal_variance();
+      out.noise_variance = hyper.noise_variance();
     }
-    const Input xs = x.cwiseProduct(inverse_lengthscale);
-    Eigen::Matrix<double, M, 1> k;
-    k.noalias() = Z_scaled.transpose() * xs;
-    k = (Z_scaled_sq.array() + xs.squaredNorm() - 2.0 * k.array()).max(0.0);
-    k = (hyper.kernel.log_sf2 - 0.5 * k.array()).exp().matrix();
-    out.mean.noalias() = alpha.transpose() * k;
-    const double reduction = k.dot(Cvar * k);
-    // Round-off can push V(x) below zero far from the data only by ~1e-16 sf2; keep it positive.
-    out.latent_variance = std::fmax(sf2 - reduction, 1e-12 * sf2);
     if (mean_function.active()) {
+      const Eigen::Matrix<double, D, 1> xe = x;
       Eigen::Matrix<double, R, 1> m;
-      mean_function.evaluate(x.derived().data(), m.data());
+      mean_function.evaluate(xe.data(), m.data());
       out.mean += m;
     }
     return out;

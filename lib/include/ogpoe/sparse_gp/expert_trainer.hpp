@@ -135,7 +135,8 @@ class ExpertTrainer {
   }
 
   void initial_inducing(const Expert& expert, const ExpertFitOptions& options) noexcept {
-    if (options.freeze_inducing || options.keep_initial_inducing) {
+    // Frozen inducing inputs keep the expert's Z, except on its very first update (no Z yet).
+    if (options.keep_initial_inducing || (options.freeze_inducing && expert.has_posterior)) {
       Z0_ = expert.Z;
       return;
     }

@@ -1,0 +1,524 @@
+// The OGPoE model (OGPoE paper, Section III, Fig. 1): online DP-means partitioning of the
+// (scaled) input space, one streaming sparse GP expert per cluster, generalized product of experts
+// fusion. Compile-time capacities: input dimension D, inducing points M, outputs R, at most K
+// experts, at most MaxBatch samples per batch. sizeof(OgpoeModel) is the memory bill; nothing is
+// allocated after construction. See docs/model.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+#include "ogpoe/model/crc32.hpp"
+#include "ogpoe/model/dp_means.hpp"
+#include "ogpoe/model/fusion.hpp"
+#include "ogpoe/sparse_gp/expert.hpp"
+#include "ogpoe/sparse_gp/expert_trainer.hpp"
+#include "ogpoe/sparse_gp/predictor.hpp"
+#include "ogpoe/status.hpp"
+
+namespace ogpoe {
+
+template <int D, int R>
+struct OgpoeConfig {
+  double lambda = 1.0;  ///< DP-means radius in scaled input units
+  DpMeansRule rule = DpMeansRule::Radius;
+  FusionRule fusion = FusionRule::GPoE;
+  /// Fixed input scaling x_scaled = (x - offset) / scale, per dimension: every distance DP-means
+  /// compares with lambda depends on it (joint ranges or a calibration set, never the first batch).
+  Eigen::Matrix<double, D, 1> input_offset = Eigen::Matrix<double, D, 1>::Zero();
+  Eigen::Matrix<double, D, 1> input_scale = Eigen::Matrix<double, D, 1>::Ones();
+  ExpertFitOptions fit;  ///< lengthscale_upper is capped at 2 lambda (the paper)
+  bool lengthscale_bound_from_lambda = true;
+  int max_experts = 0;  ///< run-time cap on the number of experts (0: the capacity K)
+  bool auto_initial_hyperparameters = true;  ///< from the initial batch (docs/model.md)
+  GpHyperparameters<D> initial_hyper;        ///< used when auto_initial_hyperparameters is false
+  MeanFunction<D, R> mean_function;          ///< hybrid mode, in data units (not serialised)
+};
+
+/// What one add_batch did.
+struct BatchReport {
+  int experts_before = 0;
+  int experts_after = 0;
+  int experts_updated = 0;
+  int failed_updates = 0;
+  int capacity_hits = 0;
+  int iterations = 0;  ///< summed over the experts updated
+  int evaluations = 0;
+  double free_energy = 0;  ///< summed over the experts updated
+};
+
+template <int D, int M, int R, int K, int MaxBatch>
+class OgpoeModel {
+ public:
+  static_assert(K >= 1 && MaxBatch >= 1, "capacities must be positive");
+  static constexpr int kInputDim = D;
+  static constexpr int kOutputDim = R;
+  static constexpr int kInducing = M;
+  static constexpr int kMaxExperts = K;
+  static constexpr int kMaxBatch = MaxBatch;
+  using Expert = SparseGpExpert<D, M, R>;
+  using Config = OgpoeConfig<D, R>;
+  using Input = Eigen::Matrix<double, D, 1>;
+  using Prediction = FusedPrediction<R>;
+
+  /// Everything a real-time reader needs to predict: trivially copyable, fixed size.
+  struct Snapshot {
+    int count = 0;
+    long version = 0;
+    FusionRule fusion = FusionRule::GPoE;
+    double lambda = 1.0;
+    Input offset = Input::Zero();
+    Input inv_scale = Input::Ones();
+    MeanFunction<D, R> mean_function;
+    Eigen::Matrix<double, D, K> means = Eigen::Matrix<double, D, K>::Zero();
+    GpPredictor<D, M, R> experts[K];
+
+    Prediction predict_fused(const double* x, FusionRule rule) const noexcept {
+      return fused_predict(experts, means, count, rule, lambda, offset, inv_scale, mean_function,
+                           x);
+    }
+    /// The runtime's Learner interface: R means and R predictive variances (latent + noise).
+    bool predict(const double* x, double* mean, double* variance) const noexcept {
+      if (count == 0) return false;
+      const Prediction p = predict_fused(x, fusion);
+      for (int r = 0; r < R; ++r) {
+        mean[r] = p.mean(r);
+        variance[r] = p.variance();
+      }
+      return true;
+    }
+  };
+
+  OgpoeModel() noexcept { configure(Config{}); }
+
+  /// Sets the configuration; only before the first batch (InvalidArgument afterwards or when a
+  /// value is out of range).
+  Status configure(const Config& c) noexcept {
+    if (dp_.count() > 0) return Status::InvalidArgument;
+    if (!(c.lambda > 0.0) || !std::isfinite(c.lambda)) return Status::InvalidArgument;
+    for (int d = 0; d < D; ++d)
+      if (!(c.input_scale(d) > 0.0) || !std::isfinite(c.input_offset(d)))
+        return Status::InvalidArgument;
+    cfg_ = c;
+    fit_ = c.fit;
+    if (c.lengthscale_bound_from_lambda)
+      fit_.lengthscale_upper = std::fmin(fit_.lengthscale_upper, 2.0 * c.lambda);
+    if (!(fit_.lengthscale_lower < fit_.lengthscale_upper)) return Status::InvalidArgument;
+    inv_scale_ = c.input_scale.cwiseInverse();
+    return Status::Ok;
+  }
+  const Config& config() const noexcept { return cfg_; }
+  /// Initial inducing inputs of the first expert (D x M column-major, data units), instead of the
+  /// greedy selection from the first batch. Only before the first batch.
+  Status set_initial_inducing(const double* Z) noexcept {
+    if (dp_.count() > 0) return Status::InvalidArgument;
+    for (int j = 0; j < M; ++j) initial_Z_.col(j) = scale_input(Z + j * D);
+    if (!initial_Z_.allFinite()) return Status::NonFiniteInput;
+    has_initial_Z_ = true;
+    return Status::Ok;
+  }
+  /// The prediction rule can change at any time (it does not affect training).
+  void set_fusion(FusionRule f) noexcept { cfg_.fusion = f; }
+  void set_mean_function(const MeanFunction<D, R>& m) noexcept { cfg_.mean_function = m; }
+
+  /// Learns from a batch: X column-major D x n, Y column-major R x n, data units. The first batch
+  /// initialises the first cluster and expert. A batch with a NaN/Inf, or n outside
+  /// [1, MaxBatch], is rejected whole and changes nothing.
+  Status add_batch(const double* X, const double* Y, int n,
+                   BatchReport* report = nullptr) noexcept {
+    BatchReport local;
+    BatchReport& rep = report != nullptr ? *report : local;
+    rep = BatchReport{};
+    rep.experts_before = dp_.count();
+    if (n < 1 || n > MaxBatch) {
+      ++rejected_batches_;
+      return Status::InvalidArgument;
+    }
+    for (int i = 0; i < n * D; ++i)
+      if (!std::isfinite(X[i])) return reject();
+    for (int i = 0; i < n * R; ++i)
+      if (!std::isfinite(Y[i])) return reject();
+    scale_batch(X, Y, n);
+    const Status st = dp_.count() == 0 ? initialise(n, rep) : learn(n, rep);
+    rep.experts_after = dp_.count();
+    if (st == Status::Ok) ++batches_;
+    return st;
+  }
+
+  /// Fused prediction at x (data units) with the configured rule, or with `rule`.
+  Prediction predict(const double* x) const noexcept { return predict(x, cfg_.fusion); }
+  Prediction predict(const double* x, FusionRule rule) const noexcept {
+    return fused_predict(predictors_, dp_.means(), dp_.count(), rule, cfg_.lambda,
+                         cfg_.input_offset, inv_scale_, cfg_.mean_function, x);
+  }
+  /// One expert's prediction at x (data units): for the best-single-expert comparison.
+  GpPrediction<R> predict_expert(int k, const double* x) const noexcept {
+    const Input xs = scale_input(x);
+    GpPrediction<R> p = experts_[k].predict(xs);
+    add_mean(x, p.mean);
+    return p;
+  }
+
+  void export_snapshot(Snapshot& s) const noexcept {
+    s.count = dp_.count();
+    s.version = batches_;
+    s.fusion = cfg_.fusion;
+    s.lambda = cfg_.lambda;
+    s.offset = cfg_.input_offset;
+    s.inv_scale = inv_scale_;
+    s.mean_function = cfg_.mean_function;
+    s.means = dp_.means();
+    for (int k = 0; k < dp_.count(); ++k) s.experts[k] = predictors_[k];
+  }
+
+  int experts() const noexcept { return dp_.count(); }
+  const Expert& expert(int k) const noexcept { return experts_[k]; }
+  Input cluster_mean(int k) const noexcept { return dp_.mean(k); }
+  long capacity_hits() const noexcept { return capacity_hits_; }
+  long rejected_batches() const noexcept { return rejected_batches_; }
+  long failed_updates() const noexcept { return failed_updates_; }
+  long batches() const noexcept { return batches_; }
+  long samples() const noexcept { return samples_; }
+
+  // --- Serialisation: versioned header, POD payload, CRC-32 trailer (docs/model.md).
+  static constexpr std::uint32_t kMagic = 0x4550474fu;  // "OGPE"
+  static constexpr std::uint32_t kVersion = 1;
+
+  std::size_t serialized_size() const noexcept {
+    Writer w{nullptr, 0, 0};
+    write_all(w);
+    return w.pos + sizeof(std::uint32_t);
+  }
+  /// Writes the model into buffer; returns the bytes written, 0 when capacity is too small.
+  std::size_t serialize(std::uint8_t* buffer, std::size_t capacity) const noexcept {
+    const std::size_t need = serialized_size();
+    if (buffer == nullptr || capacity < need) return 0;
+    Writer w{buffer, capacity, 0};
+    write_all(w);
+    const std::uint32_t crc = crc32(buffer, w.pos);
+    std::memcpy(buffer + w.pos, &crc, sizeof crc);
+    return need;
+  }
+  /// Replaces the model by a serialised one; all-or-nothing (CorruptData / InvalidArgument leave
+  /// the model unchanged). The hybrid mean function is not serialised: it is kept as configured.
+  Status deserialize(const std::uint8_t* buffer, std::size_t size) noexcept {
+    if (buffer == nullptr || size < 8 * sizeof(std::uint32_t) + sizeof(std::uint32_t))
+      return Status::CorruptData;
+    std::uint32_t stored = 0;
+    std::memcpy(&stored, buffer + size - sizeof stored, sizeof stored);
+    if (crc32(buffer, size - sizeof stored) != stored) return Status::CorruptData;
+    Reader r{buffer, size - sizeof stored, 0};
+    std::uint32_t head[7] = {};
+    for (auto& h : head) r.get(h);
+    if (head[0] != kMagic || head[1] != kVersion) return Status::CorruptData;
+    if (head[2] != D || head[3] != M || head[4] != R || head[5] != K || head[6] != MaxBatch)
+      return Status::InvalidArgument;
+    int count = 0;
+    r.get(count);
+    if (count < 0 || count > K || size - sizeof stored != serialized_size_for(count))
+      return Status::CorruptData;
+    r.pos = 7 * sizeof(std::uint32_t);
+    const MeanFunction<D, R> keep_mean = cfg_.mean_function;
+    read_all(r);
+    cfg_.mean_function = keep_mean;
+    inv_scale_ = cfg_.input_scale.cwiseInverse();
+    for (int k = 0; k < dp_.count(); ++k) predictors_[k].load(experts_[k]);
+    return Status::Ok;
+  }
+
+  /// The shared training workspace (exposed for benchmarks).
+  ExpertTrainer<D, M, R, MaxBatch>& trainer() noexcept { return trainer_; }
+
+ private:
+  struct Writer {
+    std::uint8_t* buf;
+    std::size_t cap;
+    std::size_t pos;
+    template <class T>
+    void put(const T& v) noexcept {
+      if (buf != nullptr) std::memcpy(buf + pos, &v, sizeof v);
+      pos += sizeof v;
+    }
+    template <class Mat>
+    void mat(const Mat& m) noexcept {
+      const std::size_t bytes = sizeof(typename Mat::Scalar) * static_cast<std::size_t>(m.size());
+      if (buf != nullptr) std::memcpy(buf + pos, m.data(), bytes);
+      pos += bytes;
+    }
+  };
+  struct Reader {
+    const std::uint8_t* buf;
+    std::size_t size;
+    std::size_t pos;
+    template <class T>
+    void get(T& v) noexcept {
+      std::memcpy(&v, buf + pos, sizeof v);
+      pos += sizeof v;
+    }
+    template <class Mat>
+    void mat(Mat& m) noexcept {
+      const std::size_t bytes = sizeof(typename Mat::Scalar) * static_cast<std::size_t>(m.size());
+      std::memcpy(m.data(), buf + pos, bytes);
+      pos += bytes;
+    }
+  };
+
+  // One field list for both directions keeps writer and reader in step.
+  template <class IO, class Self>
+  static void fields(IO& io, Self& s, int count) noexcept {
+    auto f = [&](auto& v) {
+      if constexpr (std::is_same_v<IO, Writer>)
+        io.put(v);
+      else
+        io.get(v);
+    };
+    auto m = [&](auto& v) { io.mat(v); };
+    f(s.cfg_.lambda);
+    f(s.cfg_.rule);
+    f(s.cfg_.fusion);
+    m(s.cfg_.input_offset);
+    m(s.cfg_.input_scale);
+    f(s.cfg_.fit);
+    f(s.fit_);
+    f(s.cfg_.lengthscale_bound_from_lambda);
+    f(s.cfg_.auto_initial_hyperparameters);
+    f(s.cfg_.initial_hyper.kernel.log_sf2);
+    m(s.cfg_.initial_hyper.kernel.log_ell);
+    f(s.cfg_.initial_hyper.log_sn2);
+    f(s.capacity_hits_);
+    f(s.rejected_batches_);
+    f(s.failed_updates_);
+    f(s.batches_);
+    f(s.samples_);
+    m(s.dp_.raw_means());
+    m(s.dp_.raw_samples());
+    for (int k = 0; k < count; ++k) {
+      auto& e = s.experts_[k];
+      f(e.hyper.kernel.log_sf2);
+      m(e.hyper.kernel.log_ell);
+      f(e.hyper.log_sn2);
+      m(e.Z);
+      m(e.P);
+      m(e.H);
+      f(e.const_term);
+      m(e.alpha);
+      m(e.Cvar);
+      m(e.Z_scaled);
+      m(e.Z_scaled_sq);
+      m(e.inverse_lengthscale);
+      f(e.has_posterior);
+      f(e.samples_seen);
+      f(e.last_free_energy);
+    }
+  }
+  void write_all(Writer& w) const noexcept {
+    const std::uint32_t head[7] = {kMagic, kVersion, D, M, R, K, MaxBatch};
+    for (auto h : head) w.put(h);
+    const int count = dp_.count();
+    w.put(count);
+    fields(w, const_cast<OgpoeModel&>(*this), count);
+  }
+  void read_all(Reader& r) noexcept {
+    int count = 0;
+    r.get(count);
+    fields(r, *this, count);
+    dp_.set_count(count);
+  }
+  std::size_t serialized_size_for(int count) const noexcept {
+    // The payload size depends only on the expert count.
+    Writer w{nullptr, 0, 0};
+    const std::uint32_t head[7] = {};
+    for (auto h : head) w.put(h);
+    w.put(count);
+    fields(w, const_cast<OgpoeModel&>(*this), count);
+    return w.pos;
+  }
+
+  Status reject() noexcept {
+    ++rejected_batches_;
+    return Status::NonFiniteInput;
+  }
+
+  Input scale_input(const double* x) const noexcept {
+    return (Eigen::Map<const Input>(x) - cfg_.input_offset).cwiseProduct(inv_scale_);
+  }
+  void add_mean(const double* x, Eigen::Matrix<double, R, 1>& mean) const noexcept {
+    if (!cfg_.mean_function.active()) return;
+    double m[R];
+    cfg_.mean_function.evaluate(x, m);
+    for (int r = 0; r < R; ++r) mean(r) += m[r];
+  }
+
+  static Prediction fused_predict(const GpPredictor<D, M, R>* predictors,
+                                  const Eigen::Matrix<double, D, K>& means, int count,
+                                  FusionRule rule, double lambda, const Input& offset,
+                                  const Input& inv_scale, const MeanFunction<D, R>& mean_fn,
+                                  const double* x) noexcept {
+    const Input xs = (Eigen::Map<const Input>(x) - offset).cwiseProduct(inv_scale);
+    ExpertOpinion<R> ops[K];
+    for (int k = 0; k < count; ++k) {
+      const GpPrediction<R> p = predictors[k].predict(xs);
+      ops[k].mean = p.mean;
+      ops[k].latent_variance = p.latent_variance;
+      ops[k].prior_variance = p.prior_variance;
+      ops[k].noise_variance = p.noise_variance;
+      ops[k].squared_distance = (means.col(k) - xs).squaredNorm();
+    }
+    Prediction out = fuse(ops, count, rule, lambda);
+    if (mean_fn.active()) {
+      double m[R];
+      mean_fn.evaluate(x, m);
+      for (int r = 0; r < R; ++r) out.mean(r) += m[r];
+    }
+    return out;
+  }
+
+  // Scaled inputs and residual targets (y - m(x)) of the batch.
+  void scale_batch(const double* X, const double* Y, int n) noexcept {
+    for (int i = 0; i < n; ++i) {
+      Xs_.col(i) = scale_input(X + i * D);
+      double m[R] = {};
+      cfg_.mean_function.evaluate(X + i * D, m);
+      for (int r = 0; r < R; ++r) Ys_(r, i) = Y[i * R + r] - m[r];
+    }
+  }
+
+  void initial_hyperparameters(Expert& e, int n) const noexcept {
+    if (!cfg_.auto_initial_hyperparameters) {
+      e.hyper = cfg_.initial_hyper;
+      return;
+    }
+    // sf2: the batch's target variance; l = lambda (a cluster radius); sn2 = sf2 / 100.
+    const Eigen::Matrix<double, R, 1> mu = Ys_.leftCols(n).rowwise().mean();
+    double var = 0.0;
+    for (int i = 0; i < n; ++i) var += (Ys_.col(i) - mu).squaredNorm();
+    var = n > 1 ? var / (static_cast<double>(n - 1) * R) : 1.0;
+    const double sf2 =
+        std::fmin(std::fmax(var, fit_.signal_variance_lower), fit_.signal_variance_upper);
+    e.hyper.kernel.log_sf2 = std::log(sf2);
+    const double ell =
+        std::fmin(std::fmax(cfg_.lambda, fit_.lengthscale_lower), fit_.lengthscale_upper);
+    e.hyper.kernel.log_ell.setConstant(std::log(ell));
+    const double sn2 =
+        std::fmin(std::fmax(0.01 * sf2, fit_.noise_variance_lower), fit_.noise_variance_upper);
+    e.hyper.log_sn2 = std::log(sn2);
+  }
+
+  Status initialise(int n, BatchReport& rep) noexcept {
+    Expert& e = experts_[0];
+    e = Expert{};
+    initial_hyperparameters(e, n);
+    ExpertFitOptions first = fit_;
+    if (has_initial_Z_) {
+      e.Z = initial_Z_;
+      first.keep_initial_inducing = true;
+    }
+    ExpertUpdateReport ur;
+    const Status st = trainer_.update(e, Xs_.data(), Ys_.data(), n, first, &ur);
+    if (st != Status::Ok) {
+      ++failed_updates_;
+      rep.failed_updates = 1;
+      return st;
+    }
+    const int k = dp_.open(Xs_.col(0));
+    dp_.absorb(k, Xs_.leftCols(n).rowwise().sum(), n);  // mu_1 = mean of the initial samples
+    predictors_[0].load(e);
+    samples_ += n;
+    rep.experts_updated = 1;
+    rep.iterations = ur.iterations;
+    rep.evaluations = ur.evaluations;
+    rep.free_energy = ur.free_energy;
+    return Status::Ok;
+  }
+
+  Status learn(int n, BatchReport& rep) noexcept {
+    const int existing = dp_.count();
+    // 1. Partition (eq. 7): means are fixed during the batch; new clusters start at their sample.
+    for (int i = 0; i < n; ++i) {
+      double d2 = 0.0;
+      int k = dp_.nearest(Xs_.col(i), d2);
+      if (dp_.opens_cluster(d2, cfg_.lambda, cfg_.rule)) {
+        const int limit = cfg_.max_experts > 0 && cfg_.max_experts < K ? cfg_.max_experts : K;
+        const int opened = dp_.count() < limit ? dp_.open(Xs_.col(i)) : -1;
+        if (opened >= 0) {
+          // Start from the nearest pre-existing expert's posterior (Section III-A).
+          double pd = 0.0;
+          const int parent = nearest_among(Xs_.col(i), existing, pd);
+          experts_[opened] = experts_[parent];
+          k = opened;
+        } else {
+          ++capacity_hits_;
+          ++rep.capacity_hits;
+        }
+      }
+      assign_[i] = k;
+    }
+    // 2. Train every expert that received samples, on its own samples.
+    Status first_failure = Status::Ok;
+    for (int k = 0; k < dp_.count(); ++k) {
+      int m = 0;
+      Input sum = Input::Zero();
+      for (int i = 0; i < n; ++i) {
+        if (assign_[i] != k) continue;
+        Xb_.col(m) = Xs_.col(i);
+        Yb_.col(m) = Ys_.col(i);
+        sum += Xs_.col(i);
+        ++m;
+      }
+      if (m == 0) continue;
+      ExpertUpdateReport ur;
+      const Status st = trainer_.update(experts_[k], Xb_.data(), Yb_.data(), m, fit_, &ur);
+      ++rep.experts_updated;
+      rep.iterations += ur.iterations;
+      rep.evaluations += ur.evaluations;
+      if (st != Status::Ok) {
+        ++failed_updates_;
+        ++rep.failed_updates;
+        if (first_failure == Status::Ok) first_failure = st;
+      } else {
+        rep.free_energy += ur.free_energy;
+      }
+      predictors_[k].load(experts_[k]);
+      // 3. Running mean over every sample the cluster received (a new cluster has 0 so far).
+      dp_.absorb(k, sum, m);
+    }
+    samples_ += n;
+    return first_failure;
+  }
+
+  int nearest_among(const Input& x, int count, double& d2) const noexcept {
+    int best = 0;
+    d2 = (dp_.mean(0) - x).squaredNorm();
+    for (int k = 1; k < count; ++k) {
+      const double d = (dp_.mean(k) - x).squaredNorm();
+      if (d < d2) {
+        d2 = d;
+        best = k;
+      }
+    }
+    return best;
+  }
+
+  Config cfg_;
+  ExpertFitOptions fit_;
+  Input inv_scale_ = Input::Ones();
+  DpMeans<D, K> dp_;
+  Expert experts_[K];
+  GpPredictor<D, M, R> predictors_[K];
+  ExpertTrainer<D, M, R, MaxBatch> trainer_;
+  Eigen::Matrix<double, D, MaxBatch> Xs_, Xb_;
+  Eigen::Matrix<double, R, MaxBatch> Ys_, Yb_;
+  int assign_[MaxBatch] = {};
+  Eigen::Matrix<double, D, M> initial_Z_ = Eigen::Matrix<double, D, M>::Zero();
+  bool has_initial_Z_ = false;
+  long capacity_hits_ = 0;
+  long rejected_batches_ = 0;
+  long failed_updates_ = 0;
+  long batches_ = 0;
+  long samples_ = 0;
+};
+
+}  // namespace ogpoe

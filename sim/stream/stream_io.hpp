@@ -1,0 +1,47 @@
+// ogpoe-stream: command line, CSV input, statistics and JSON output (everything but the model).
+#pragma once
+
+#include <string>
+#include <vector>
+
+struct StreamArgs {
+  std::string train, test, inducing, predictions;
+  int dim = 0;
+  std::vector<int> targets;  // 1-based columns
+  int M = 0;
+  double lambda = 0.0;
+  int batch = 0;
+  int init = -1;  // default 2M
+  int kmax = -1;  // default: the built-in capacity
+  bool standardize = false;
+  std::string fusion = "gpoe";
+  int max_iter = -1;
+  bool freeze_z = false, freeze_hyper = false;
+  std::vector<double> hyper;  // SF2, L1..LD, SN2 (data units)
+  bool prequential = false;
+  long seed = 0;
+  bool quiet = false;
+};
+
+/// Column-major numeric tables: inputs (dim x n) and targets (R x n).
+struct StreamData {
+  std::vector<double> train_x, train_y, test_x, test_y;
+  int n_train = 0, n_test = 0, R = 0;
+  std::vector<double> inducing;  // dim x M, when --inducing
+};
+
+/// Parses argv; on error returns false with a one-line message in `error`.
+bool parse_stream_args(int argc, char** argv, StreamArgs& args, std::string& error, bool& help);
+const char* stream_usage();
+
+/// Reads a header-less numeric CSV into rows; errors name the file and the 1-based line.
+bool read_csv(const std::string& path, std::vector<std::vector<double>>& rows, std::string& error);
+/// Loads train/test (and inducing) files according to args.
+bool load_stream_data(const StreamArgs& args, StreamData& data, std::string& error);
+
+struct Summary {
+  double median = 0.0, p99 = 0.0, max = 0.0;
+};
+Summary summarize(std::vector<double> values);
+std::string json_array(const std::vector<double>& v);
+std::string json_summary(const Summary& s);

@@ -1,0 +1,220 @@
+// The online update of one expert: fit quality, robustness on an ordered stream, rollback on bad
+// input, and no heap use at the paper's SARCOS shape.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "ogpoe/sparse_gp/expert_trainer.hpp"
+#include "ogpoe/toy/sinc.hpp"
+
+namespace {
+
+constexpr int kM = 10;
+constexpr int kBatch = 20;
+using Expert = ogpoe::SparseGpExpert<1, kM, 1>;
+using Trainer = ogpoe::ExpertTrainer<1, kM, 1, kBatch>;
+
+// Sinc toy options: x scaled by the stream's global standard deviation, lambda = 0.5 (scaled).
+ogpoe::ExpertFitOptions toy_options() {
+  ogpoe::ExpertFitOptions o;
+  o.lengthscale_upper = 2.0 * 0.5;
+  o.signal_variance_lower = 0.05;
+  return o;
+}
+
+double rmse_against_truth(const Expert& e, const ogpoe::toy::SincStream& s, double scale, double lo,
+                          double hi) {
+  double se = 0.0;
+  int count = 0;
+  for (int i = 0; i < ogpoe::toy::SincStream::kTest; ++i) {
+    const double x = s.x_test[static_cast<std::size_t>(i)];
+    if (x < lo || x > hi) continue;
+    Eigen::Matrix<double, 1, 1> xs;
+    xs(0) = x / scale;
+    const double err = e.predict(xs).mean(0) - s.y_test[static_cast<std::size_t>(i)];
+    se += err * err;
+    ++count;
+  }
+  return std::sqrt(se / count);
+}
+
+// The collapse measured on public OSGPR (sf2 -> 1e-9, l -> hundreds, noise absorbs the signal)
+// must not happen: one expert streams the whole sorted sinc toy, learning every hyperparameter.
+TEST(ExpertTrainer, SortedSincStreamDoesNotCollapse) {
+  static Trainer trainer;
+  constexpr double kScale = 2.3;
+  for (unsigned seed = 0; seed < 18; ++seed) {
+    const ogpoe::toy::SincStream s(seed);
+    Expert e;
+    e.hyper.kernel.log_sf2 = 0.0;
+    e.hyper.kernel.log_ell(0) = std::log(0.5);
+    e.hyper.log_sn2 = std::log(0.1);
+    for (int b = 0; b < ogpoe::toy::SincStream::kTrain / kBatch; ++b) {
+      double X[kBatch], Y[kBatch];
+      for (int i = 0; i < kBatch; ++i) {
+        X[i] = s.x[static_cast<std::size_t>(b * kBatch + i)] / kScale;
+        Y[i] = s.y[static_cast<std::size_t>(b * kBatch + i)];
+      }
+      ogpoe::ExpertUpdateReport rep;
+      ASSERT_EQ(trainer.update(e, X, Y, kBatch, toy_options(), &rep), ogpoe::Status::Ok)
+          << "seed " << seed << " batch " << b;
+    }
+    EXPECT_GT(e.hyper.kernel.signal_variance(), 0.05 * 0.999) << "seed " << seed;
+    EXPECT_LT(e.hyper.noise_variance(), 0.2) << "seed " << seed;
+    // One M = 10 expert cannot hold all of [-4, 4]; the test is that it still models its most
+    // recent region instead of predicting zero everywhere.
+    EXPECT_LT(rmse_against_truth(e, s, kScale, 2.0, 4.0), 0.1) << "seed " << seed;
+  }
+}
+
+TEST(ExpertTrainer, FirstBatchFitsTheSincWithinNoise) {
+  static ogpoe::ExpertTrainer<1, 15, 1, 100> trainer;
+  const ogpoe::toy::SincStream s(3);
+  ogpoe::SparseGpExpert<1, 15, 1> e;
+  e.hyper.kernel.log_ell(0) = std::log(0.5);
+  e.hyper.log_sn2 = std::log(0.1);
+  // Every fifth sample: 100 points spread over the whole range.
+  double X[100], Y[100];
+  for (int i = 0; i < 100; ++i) {
+    X[i] = s.x[static_cast<std::size_t>(5 * i)] / 2.3;
+    Y[i] = s.y[static_cast<std::size_t>(5 * i)];
+  }
+  ogpoe::ExpertUpdateReport rep;
+  ASSERT_EQ(trainer.update(e, X, Y, 100, toy_options(), &rep), ogpoe::Status::Ok);
+  EXPECT_GT(rep.evaluations, 1);
+  double se = 0.0;
+  for (int i = 0; i < 100; ++i) {
+    Eigen::Matrix<double, 1, 1> x;
+    x(0) = X[i];
+    const double err = e.predict(x).mean(0) - ogpoe::toy::sinc(X[i] * 2.3);
+    se += err * err;
+  }
+  EXPECT_LT(std::sqrt(se / 100), 0.08);
+  EXPECT_NEAR(e.hyper.noise_variance(), 0.04, 0.025);  // the generating noise variance
+}
+
+template <class E>
+bool same_state(const E& a, const E& b) {
+  return a.Z == b.Z && a.P == b.P && a.H == b.H && a.alpha == b.alpha && a.Cvar == b.Cvar &&
+         a.const_term == b.const_term && a.hyper.log_sn2 == b.hyper.log_sn2 &&
+         a.hyper.kernel.log_sf2 == b.hyper.kernel.log_sf2 &&
+         a.hyper.kernel.log_ell == b.hyper.kernel.log_ell && a.samples_seen == b.samples_seen;
+}
+
+TEST(ExpertTrainer, BadBatchLeavesTheExpertUntouched) {
+  static Trainer trainer;
+  const ogpoe::toy::SincStream s(1);
+  Expert e;
+  double X[kBatch], Y[kBatch];
+  for (int i = 0; i < kBatch; ++i) {
+    X[i] = s.x[static_cast<std::size_t>(i)];
+    Y[i] = s.y[static_cast<std::size_t>(i)];
+  }
+  ASSERT_EQ(trainer.update(e, X, Y, kBatch, toy_options()), ogpoe::Status::Ok);
+  const Expert before = e;
+  Y[7] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(trainer.update(e, X, Y, kBatch, toy_options()), ogpoe::Status::NonFiniteInput);
+  EXPECT_TRUE(same_state(e, before));
+  Y[7] = 0.0;
+  X[3] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(trainer.update(e, X, Y, kBatch, toy_options()), ogpoe::Status::NonFiniteInput);
+  EXPECT_TRUE(same_state(e, before));
+  EXPECT_EQ(trainer.update(e, X, Y, kBatch + 1, toy_options()), ogpoe::Status::InvalidArgument);
+  EXPECT_TRUE(same_state(e, before));
+}
+
+TEST(ExpertTrainer, FrozenInducingAndHyperparametersAreKept) {
+  static Trainer trainer;
+  const ogpoe::toy::SincStream s(2);
+  Expert e;
+  for (int j = 0; j < kM; ++j) e.Z(0, j) = -1.5 + 0.3 * j;
+  e.hyper.kernel.log_ell(0) = std::log(0.4);
+  const Expert start = e;
+  double X[kBatch], Y[kBatch];
+  for (int i = 0; i < kBatch; ++i) {
+    X[i] = s.x[static_cast<std::size_t>(20 * i)] / 2.3;
+    Y[i] = s.y[static_cast<std::size_t>(20 * i)];
+  }
+  ogpoe::ExpertFitOptions o = toy_options();
+  o.freeze_inducing = true;
+  o.freeze_hyperparameters = true;
+  o.keep_initial_inducing = true;  // the user's Z (without it the first update selects one)
+  ogpoe::ExpertUpdateReport rep;
+  ASSERT_EQ(trainer.update(e, X, Y, kBatch, o, &rep), ogpoe::Status::Ok);
+  EXPECT_EQ(rep.evaluations, 0);
+  EXPECT_EQ(e.Z, start.Z);
+  EXPECT_EQ(e.hyper.kernel.log_ell, start.hyper.kernel.log_ell);
+  o.freeze_hyperparameters = false;
+  ASSERT_EQ(trainer.update(e, X, Y, kBatch, o, &rep), ogpoe::Status::Ok);
+  EXPECT_EQ(e.Z, start.Z);
+  EXPECT_NE(e.hyper.kernel.log_ell, start.hyper.kernel.log_ell);
+}
+
+TEST(ExpertTrainer, HybridModeLearnsTheResidualOfAMeanFunction) {
+  static Trainer trainer;
+  const ogpoe::toy::SincStream s(4);
+  Expert e;
+  e.hyper.kernel.log_ell(0) = std::log(0.5);
+  // m(x) = 0.5 sinc(2.3 x) on the scaled input: the GP only has to learn the other half.
+  e.mean_function.fn = [](const double* x, double* out, const void*) {
+    out[0] = 0.5 * ogpoe::toy::sinc(2.3 * x[0]);
+  };
+  double X[kBatch], Y[kBatch];
+  for (int i = 0; i < kBatch; ++i) {
+    X[i] = s.x[static_cast<std::size_t>(25 * i)] / 2.3;
+    Y[i] = s.y[static_cast<std::size_t>(25 * i)];
+  }
+  ASSERT_EQ(trainer.update(e, X, Y, kBatch, toy_options()), ogpoe::Status::Ok);
+  // Far from the data the GP reverts to zero, so the prediction reverts to m(x).
+  Eigen::Matrix<double, 1, 1> far;
+  far(0) = 40.0;
+  EXPECT_NEAR(e.predict(far).mean(0), 0.5 * ogpoe::toy::sinc(2.3 * 40.0), 1e-6);
+  double se = 0.0;
+  for (int i = 0; i < kBatch; ++i) {
+    Eigen::Matrix<double, 1, 1> x;
+    x(0) = X[i];
+    const double err = e.predict(x).mean(0) - ogpoe::toy::sinc(2.3 * X[i]);
+    se += err * err;
+  }
+  EXPECT_LT(std::sqrt(se / kBatch), 0.15);
+}
+
+// fit, update and predict at D = 21, M = 50, N = 100 make no heap call.
+TEST(ExpertTrainer, NoHeapAtSarcosShape) {
+  OGPOE_REQUIRE_ALLOC_COUNTING();
+  constexpr int D = 21, M = 50, N = 100;
+  static ogpoe::ExpertTrainer<D, M, 1, N> trainer;
+  static ogpoe::SparseGpExpert<D, M, 1> e;
+  static Eigen::Matrix<double, D, N> X;
+  static Eigen::Matrix<double, 1, N> Y;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (Eigen::Index i = 0; i < X.size(); ++i) X(i) = nd(rng);
+  for (int i = 0; i < N; ++i) Y(i) = std::sin(X(0, i)) + 0.1 * nd(rng);
+  e.hyper.kernel.log_ell.setConstant(std::log(3.0));
+  ogpoe::ExpertFitOptions o;
+  o.max_iterations = 5;
+  Eigen::internal::set_is_malloc_allowed(false);
+  std::uint64_t allocations = 0;
+  ogpoe::Status first, second;
+  double sink = 0.0;
+  {
+    ogpoe::test::AllocationScope scope;
+    first = trainer.update(e, X.data(), Y.data(), N, o);
+    second = trainer.update(e, X.data(), Y.data(), N, o);
+    for (int i = 0; i < 100; ++i) sink += e.predict(X.col(i)).mean(0);
+    allocations = scope.count();
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(first, ogpoe::Status::Ok);
+  EXPECT_EQ(second, ogpoe::Status::Ok);
+  EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_EQ(allocations, 0u);
+}
+
+}  // namespace

@@ -1,0 +1,320 @@
+// The OGPoE model: DP-means partitioning, expert lifecycle, fusion rules, capacity, rollback,
+// serialisation, allocation, and the 1-D toy regression bound.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "ogpoe/ogpoe_model.hpp"
+#include "ogpoe/toy/sinc.hpp"
+
+namespace {
+
+using ogpoe::FusionRule;
+using ogpoe::Status;
+
+// --- DP-means -----------------------------------------------------------------------------
+TEST(DpMeans, OpensExactlyAboveTheThreshold) {
+  ogpoe::DpMeans<1, 4> dp;
+  Eigen::Matrix<double, 1, 1> x;
+  x(0) = 0.0;
+  ASSERT_EQ(dp.open(x), 0);
+  double d2 = 0.0;
+  x(0) = 0.5;
+  EXPECT_EQ(dp.nearest(x, d2), 0);
+  EXPECT_FALSE(dp.opens_cluster(d2, 0.5, ogpoe::DpMeansRule::Radius));  // distance == lambda
+  x(0) = 0.5 + 1e-12;
+  dp.nearest(x, d2);
+  EXPECT_TRUE(dp.opens_cluster(d2, 0.5, ogpoe::DpMeansRule::Radius));
+  // Kulis & Jordan: the squared distance against lambda.
+  x(0) = std::sqrt(0.5);
+  dp.nearest(x, d2);
+  EXPECT_FALSE(dp.opens_cluster(d2 - 1e-15, 0.5, ogpoe::DpMeansRule::SquaredDistance));
+  EXPECT_TRUE(dp.opens_cluster(0.5 + 1e-12, 0.5, ogpoe::DpMeansRule::SquaredDistance));
+}
+
+TEST(DpMeans, RunningMeanAndCapacity) {
+  ogpoe::DpMeans<2, 2> dp;
+  Eigen::Vector2d a(1.0, 2.0);
+  ASSERT_EQ(dp.open(a), 0);
+  dp.absorb(0, Eigen::Vector2d(2.0, 4.0), 2);  // two samples at (1, 2)
+  dp.absorb(0, Eigen::Vector2d(4.0, 0.0), 1);  // one at (4, 0)
+  EXPECT_NEAR(dp.mean(0)(0), 2.0, 1e-15);
+  EXPECT_NEAR(dp.mean(0)(1), 4.0 / 3.0, 1e-15);
+  EXPECT_EQ(dp.samples(0), 3);
+  EXPECT_EQ(dp.open(a), 1);
+  EXPECT_EQ(dp.open(a), -1);  // full
+}
+
+// --- Fusion -------------------------------------------------------------------------------
+TEST(Fusion, MatchesHandComputedValues) {
+  ogpoe::ExpertOpinion<1> ops[2];
+  ops[0].mean << 1.0;
+  ops[0].latent_variance = 0.1;
+  ops[0].prior_variance = 1.0;
+  ops[0].noise_variance = 0.01;
+  ops[0].squared_distance = 0.04;
+  ops[1].mean << 3.0;
+  ops[1].latent_variance = 0.5;
+  ops[1].prior_variance = 1.0;
+  ops[1].noise_variance = 0.03;
+  ops[1].squared_distance = 1.0;
+  // gPoE: beta = 0.5 log(1/0.1), 0.5 log(1/0.5), normalised.
+  const double b0r = 0.5 * std::log(10.0), b1r = 0.5 * std::log(2.0);
+  const double b0 = b0r / (b0r + b1r), b1 = b1r / (b0r + b1r);
+  const double prec = b0 / 0.1 + b1 / 0.5;
+  auto g = ogpoe::fuse(ops, 2, FusionRule::GPoE, 0.5);
+  EXPECT_NEAR(g.latent_variance, 1.0 / prec, 1e-14);
+  EXPECT_NEAR(g.mean(0), (b0 / 0.1 * 1.0 + b1 / 0.5 * 3.0) / prec, 1e-14);
+  EXPECT_NEAR(g.noise_variance, b0 * 0.01 + b1 * 0.03, 1e-15);
+  // PoE: plain precision sum.
+  auto p = ogpoe::fuse(ops, 2, FusionRule::PoE, 0.5);
+  EXPECT_NEAR(p.latent_variance, 1.0 / 12.0, 1e-14);
+  EXPECT_NEAR(p.mean(0), (10.0 + 6.0) / 12.0, 1e-14);
+  // BCM with equal priors: sum V_i^-1 + (1 - K) / s.
+  auto b = ogpoe::fuse(ops, 2, FusionRule::BCM, 0.5);
+  EXPECT_NEAR(b.latent_variance, 1.0 / (12.0 - 1.0), 1e-14);
+  EXPECT_NEAR(b.mean(0), 16.0 / 11.0, 1e-14);
+  // rBCM: sum beta_i V_i^-1 + (1 - sum beta_i) / s, unnormalised betas.
+  auto r = ogpoe::fuse(ops, 2, FusionRule::RBCM, 0.5);
+  const double rprec = b0r * 10.0 + b1r * 2.0 + (1.0 - b0r - b1r);
+  EXPECT_NEAR(r.latent_variance, 1.0 / rprec, 1e-14);
+  EXPECT_NEAR(r.mean(0), (b0r * 10.0 + b1r * 6.0) / rprec, 1e-14);
+  // NLE: the nearest cluster.
+  auto n = ogpoe::fuse(ops, 2, FusionRule::NLE, 0.5);
+  EXPECT_EQ(n.mean(0), 1.0);
+  EXPECT_EQ(n.latent_variance, 0.1);
+  // MoE: gates exp(-d^2 / (2 lambda^2)).
+  const double g0 = 1.0, g1 = std::exp(-(1.0 - 0.04) / (2 * 0.25));
+  const double w0 = g0 / (g0 + g1), w1 = g1 / (g0 + g1);
+  auto m = ogpoe::fuse(ops, 2, FusionRule::MoE, 0.5);
+  const double mm = w0 * 1.0 + w1 * 3.0;
+  EXPECT_NEAR(m.mean(0), mm, 1e-14);
+  EXPECT_NEAR(m.latent_variance, w0 * (0.1 + 1.0) + w1 * (0.5 + 9.0) - mm * mm, 1e-13);
+}
+
+TEST(Fusion, FarFromEveryExpertGPoEFallsBackToTheMeanOfPriors) {
+  ogpoe::ExpertOpinion<1> ops[3];
+  for (int i = 0; i < 3; ++i) {
+    ops[i].mean << 0.0;
+    ops[i].latent_variance = ops[i].prior_variance = 2.0;
+    ops[i].noise_variance = 0.1;
+    ops[i].squared_distance = 100.0;
+  }
+  auto g = ogpoe::fuse(ops, 3, FusionRule::GPoE, 0.5);
+  EXPECT_NEAR(g.latent_variance, 2.0, 1e-12);
+  EXPECT_TRUE(std::isfinite(g.mean(0)));
+}
+
+// --- The model ----------------------------------------------------------------------------
+constexpr int kM = 10, kK = 16, kB = 20;
+using ToyModel = ogpoe::OgpoeModel<1, kM, 1, kK, kB>;
+
+ToyModel::Config toy_config(double lambda = 0.5) {
+  ToyModel::Config c;
+  c.lambda = lambda;
+  c.input_scale(0) = 2.3;  // x scaled by its global standard deviation
+  c.fit.signal_variance_lower = 0.05;
+  return c;
+}
+
+// Streams the sinc toy; returns the fused RMSE against the noise-free sinc on [-5, 5].
+double run_toy(ToyModel& model, unsigned seed, FusionRule rule) {
+  const ogpoe::toy::SincStream s(seed);
+  for (int b = 0; b < ogpoe::toy::SincStream::kTrain / kB; ++b) {
+    const Status st = model.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB);
+    EXPECT_EQ(st, Status::Ok) << "batch " << b;
+  }
+  double se = 0.0;
+  for (int i = 0; i < ogpoe::toy::SincStream::kTest; ++i) {
+    const double err = model.predict(&s.x_test[static_cast<std::size_t>(i)], rule).mean(0) -
+                       s.y_test[static_cast<std::size_t>(i)];
+    se += err * err;
+  }
+  return std::sqrt(se / ogpoe::toy::SincStream::kTest);
+}
+
+TEST(OgpoeModel, SincToyReachesThePapersPatternOverSeeds) {
+  static ToyModel model;
+  std::vector<double> gpoe, nle;
+  for (unsigned seed = 0; seed < 10; ++seed) {
+    model = ToyModel{};
+    ASSERT_EQ(model.configure(toy_config()), Status::Ok);
+    gpoe.push_back(run_toy(model, seed, FusionRule::GPoE));
+    const ogpoe::toy::SincStream s(seed);
+    double se = 0.0;
+    for (int i = 0; i < ogpoe::toy::SincStream::kTest; ++i) {
+      const double err =
+          model.predict(&s.x_test[static_cast<std::size_t>(i)], FusionRule::NLE).mean(0) -
+          s.y_test[static_cast<std::size_t>(i)];
+      se += err * err;
+    }
+    nle.push_back(std::sqrt(se / ogpoe::toy::SincStream::kTest));
+    EXPECT_GE(model.experts(), 3) << "seed " << seed;
+    EXPECT_LE(model.experts(), 6) << "seed " << seed;
+    EXPECT_EQ(model.capacity_hits(), 0);
+  }
+  std::sort(gpoe.begin(), gpoe.end());
+  std::sort(nle.begin(), nle.end());
+  const double median = 0.5 * (gpoe[4] + gpoe[5]);
+  // Bound from the measured median (docs/results/toy.md) plus margin; the paper reports 0.059.
+  EXPECT_LT(median, OGPOE_TOY_RMSE_BOUND) << "median gPoE RMSE";
+  EXPECT_LT(median, 0.5 * (nle[4] + nle[5])) << "gPoE must beat the nearest local expert";
+}
+
+TEST(OgpoeModel, CapacityExhaustionIsCountedNotOverflowed) {
+  static ogpoe::OgpoeModel<1, 5, 1, 2, kB> model;
+  ogpoe::OgpoeModel<1, 5, 1, 2, kB>::Config c;
+  c.lambda = 0.1;
+  ASSERT_EQ(model.configure(c), Status::Ok);
+  const ogpoe::toy::SincStream s(0);
+  for (int b = 0; b < 5; ++b)
+    ASSERT_EQ(model.add_batch(s.x.data() + b * 100, s.y.data() + b * 100, kB), Status::Ok);
+  EXPECT_EQ(model.experts(), 2);
+  EXPECT_GT(model.capacity_hits(), 0);
+  EXPECT_EQ(model.samples(), 5 * kB);
+}
+
+TEST(OgpoeModel, BadBatchIsRejectedWholeAndChangesNothing) {
+  static ToyModel model;
+  model = ToyModel{};
+  ASSERT_EQ(model.configure(toy_config()), Status::Ok);
+  const ogpoe::toy::SincStream s(1);
+  ASSERT_EQ(model.add_batch(s.x.data(), s.y.data(), kB), Status::Ok);
+  static std::uint8_t before[1 << 16], after[1 << 16];
+  const std::size_t n0 = model.serialize(before, sizeof before);
+  ASSERT_GT(n0, 0u);
+  double X[kB], Y[kB];
+  std::memcpy(X, s.x.data() + 300, sizeof X);
+  std::memcpy(Y, s.y.data() + 300, sizeof Y);
+  Y[5] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(model.add_batch(X, Y, kB), Status::NonFiniteInput);
+  Y[5] = 0.0;
+  X[9] = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(model.add_batch(X, Y, kB), Status::NonFiniteInput);
+  EXPECT_EQ(model.add_batch(X, Y, kB + 1), Status::InvalidArgument);
+  EXPECT_EQ(model.rejected_batches(), 3);
+  // Everything but the rejection counter is unchanged.
+  static ToyModel copy;
+  copy = ToyModel{};
+  ASSERT_EQ(copy.deserialize(before, n0), Status::Ok);
+  const std::size_t n1 = model.serialize(after, sizeof after);
+  ASSERT_EQ(n1, n0);
+  const std::size_t n2 = copy.serialize(before, sizeof before);
+  ASSERT_EQ(n2, n0);
+  int differing = 0;
+  for (std::size_t i = 0; i < n0 - 4; ++i) differing += before[i] != after[i];
+  EXPECT_LE(differing, 8);  // only the rejected-batch counter (one long)
+}
+
+TEST(OgpoeModel, SerialiseRoundTripGivesIdenticalPredictionsAndRejectsCorruption) {
+  static ToyModel model, loaded;
+  model = ToyModel{};
+  ASSERT_EQ(model.configure(toy_config()), Status::Ok);
+  run_toy(model, 2, FusionRule::GPoE);
+  static std::uint8_t buf[1 << 20];
+  const std::size_t n = model.serialize(buf, sizeof buf);
+  ASSERT_EQ(n, model.serialized_size());
+  EXPECT_EQ(model.serialize(buf, n - 1), 0u);
+  loaded = ToyModel{};
+  ASSERT_EQ(loaded.deserialize(buf, n), Status::Ok);
+  EXPECT_EQ(loaded.experts(), model.experts());
+  for (double x = -5.0; x <= 5.0; x += 0.37) {
+    for (FusionRule r : {FusionRule::GPoE, FusionRule::BCM, FusionRule::NLE, FusionRule::MoE}) {
+      const auto a = model.predict(&x, r), b = loaded.predict(&x, r);
+      EXPECT_EQ(a.mean(0), b.mean(0));
+      EXPECT_EQ(a.latent_variance, b.latent_variance);
+    }
+  }
+  // One flipped bit anywhere: CorruptData, and the target is untouched.
+  static ToyModel victim;
+  victim = ToyModel{};
+  for (std::size_t pos : {std::size_t{0}, std::size_t{40}, n / 2, n - 1}) {
+    buf[pos] ^= 0x10;
+    EXPECT_EQ(victim.deserialize(buf, n), Status::CorruptData) << "byte " << pos;
+    buf[pos] ^= 0x10;
+  }
+  EXPECT_EQ(victim.deserialize(buf, n - 3), Status::CorruptData);
+  EXPECT_EQ(victim.experts(), 0);
+  // A different shape is refused.
+  static ogpoe::OgpoeModel<1, kM, 1, kK + 1, kB> other;
+  EXPECT_NE(other.deserialize(buf, n), Status::Ok);
+}
+
+TEST(OgpoeModel, SnapshotPredictsLikeTheModel) {
+  static ToyModel model;
+  static ToyModel::Snapshot snap;
+  model = ToyModel{};
+  ASSERT_EQ(model.configure(toy_config()), Status::Ok);
+  run_toy(model, 3, FusionRule::GPoE);
+  model.export_snapshot(snap);
+  for (double x = -5.0; x <= 5.0; x += 0.41) {
+    double mean = 0.0, var = 0.0;
+    ASSERT_TRUE(snap.predict(&x, &mean, &var));
+    const auto p = model.predict(&x);
+    EXPECT_EQ(mean, p.mean(0));
+    EXPECT_EQ(var, p.variance());
+  }
+}
+
+TEST(OgpoeModel, HybridModeAddsTheMeanFunctionOnce) {
+  static ToyModel model;
+  model = ToyModel{};
+  auto c = toy_config();
+  c.mean_function.fn = [](const double* x, double* out, const void*) {
+    out[0] = ogpoe::toy::sinc(x[0]);
+  };
+  ASSERT_EQ(model.configure(c), Status::Ok);
+  // Targets equal to the mean function: the GP residual is ~0, predictions follow m(x) exactly
+  // even where the GP has no data (x = 40).
+  std::array<double, kB> X{}, Y{};
+  for (int i = 0; i < kB; ++i) {
+    X[static_cast<std::size_t>(i)] = -2.0 + 0.2 * i;
+    Y[static_cast<std::size_t>(i)] = ogpoe::toy::sinc(X[static_cast<std::size_t>(i)]);
+  }
+  ASSERT_EQ(model.add_batch(X.data(), Y.data(), kB), Status::Ok);
+  for (FusionRule r : {FusionRule::GPoE, FusionRule::BCM, FusionRule::MoE}) {
+    double x = 0.3;
+    EXPECT_NEAR(model.predict(&x, r).mean(0), ogpoe::toy::sinc(0.3), 1e-2);
+    x = 40.0;
+    EXPECT_NEAR(model.predict(&x, r).mean(0), ogpoe::toy::sinc(40.0), 1e-6);
+  }
+}
+
+TEST(OgpoeModel, NoHeapOnAddBatchAndPredictAtSarcosShape) {
+  OGPOE_REQUIRE_ALLOC_COUNTING();
+  constexpr int D = 21, M = 50, K = 8, N = 100;
+  using Model = ogpoe::OgpoeModel<D, M, 1, K, N>;
+  static Model model;
+  static Eigen::Matrix<double, D, N> X;
+  static Eigen::Matrix<double, 1, N> Y;
+  Model::Config c;
+  c.lambda = 3.5;
+  c.fit.max_iterations = 5;
+  ASSERT_EQ(model.configure(c), Status::Ok);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::internal::set_is_malloc_allowed(false);
+  std::uint64_t allocations = 0;
+  double sink = 0.0;
+  {
+    ogpoe::test::AllocationScope scope;
+    for (int b = 0; b < 4; ++b) {
+      for (Eigen::Index i = 0; i < X.size(); ++i) X(i) = nd(rng) + 3.0 * b;
+      for (int i = 0; i < N; ++i) Y(i) = std::sin(X(0, i));
+      EXPECT_EQ(model.add_batch(X.data(), Y.data(), N), Status::Ok);
+    }
+    for (int i = 0; i < N; ++i) sink += model.predict(X.col(i).data()).mean(0);
+    allocations = scope.count();
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_GT(model.experts(), 1);
+  EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_EQ(allocations, 0u);
+}
+
+}  // namespace
