@@ -3,10 +3,12 @@
 // (Dupont et al. 2010, eq. for the torsionally rigid model); plus physical invariants.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ctr_test_util.hpp"
 #include "ogpoe/ctr/cosserat.hpp"
+#include "ogpoe/ctr/trajectory.hpp"
 
 namespace {
 
@@ -136,24 +138,24 @@ TEST(CtrClosedForm, RotatingAllTubesTogetherRotatesTheShapeRigidly) {
 
 TEST(CtrClosedForm, DiscretisationErrorOfTheDefaultStepCount) {
   // The default 8 RK4 steps per segment against 64: the tip differs by far less than the EM
-  // tracker's 0.48 mm RMS noise over the workspace.
+  // tracker's 0.48 mm RMS noise over the workspace (both models follow a coarse version of the
+  // workspace trajectory, so they stay on the same equilibrium branch).
   const RobotDesign d = rucker2010_design();
-  const JointLimits lim;
   SolverOptions fine;
   fine.steps_per_segment = 64;
   CosseratModel coarse_model(d), fine_model(d, fine);
-  Rng rng(3);
+  constexpr int kPoints = 120;
+  JointVector traj[kPoints];
+  workspace_trajectory(d, JointLimits{}, traj, kPoints);
   double worst = 0.0;
-  for (int k = 0; k < 40; ++k) {
-    const JointVector q = ogpoe::ctr::test::random_configuration(d, lim, rng);
+  for (const JointVector& q : traj) {
     TipState a, b;
-    coarse_model.reset_guess();
-    fine_model.reset_guess();
     ASSERT_EQ(coarse_model.solve(q, a), Status::Ok);
     ASSERT_EQ(fine_model.solve(q, b), Status::Ok);
     worst = std::max(worst, (a.position_m - b.position_m).norm());
   }
   EXPECT_LT(worst, 20e-6);
+  EXPECT_GT(worst, 1e-9);  // the comparison is not vacuous
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ namespace {
 
 TEST(CtrConvergence, RealTimeOptionsBoundTheWorkAndStillTrackTheTrajectory) {
   const RobotDesign d = rucker2010_design();
-  std::vector<JointVector> traj(6 * kWorkspacePoints);  // 1 kHz-like increments
+  std::vector<JointVector> traj(3 * kWorkspacePoints);  // finer than the experiment's spacing
   workspace_trajectory(d, JointLimits{}, traj.data(), static_cast<int>(traj.size()));
   SolverOptions rt;
   rt.allow_cold_restart = false;
