@@ -107,26 +107,20 @@ class Runtime {
           "to start");
       return 1;
     }
+    // Best effort: every set-up failure (process and RT thread) is collected and logged once.
+    std::string warnings;
     RtSetupReport process{};
     lock_process_memory(process);
+    int dma_fd = -1;
+    if (cfg_.cpu_dma_latency_us >= 0)
+      dma_fd = request_cpu_dma_latency(cfg_.cpu_dma_latency_us, process);
     if (!process.ok) {
       if (cfg_.realtime == RealtimeMode::Enforce) {
         log_(std::string("realtime set-up failed: ") + process.text);
+        release_cpu_dma_latency(dma_fd);
         return 1;
       }
-      log_(std::string("best-effort realtime: ") + process.text);
-    }
-    int dma_fd = -1;
-    if (cfg_.cpu_dma_latency_us >= 0) {
-      RtSetupReport qos{};
-      dma_fd = request_cpu_dma_latency(cfg_.cpu_dma_latency_us, qos);
-      if (!qos.ok) {
-        if (cfg_.realtime == RealtimeMode::Enforce) {
-          log_(std::string("realtime set-up failed: ") + qos.text);
-          return 1;
-        }
-        log_(std::string("best-effort realtime: ") + qos.text);
-      }
+      warnings += process.text;
     }
     if (handle_signals) install_stop_signal_handlers(&signal_stop_);
     if (resumed_sequence_ != 0) worker_->publish_current();
@@ -145,6 +139,8 @@ class Runtime {
     bool have_op = false;
     if (spawn_thread(thread_spec(ThreadId::Trainer), &Runtime::trainer_main, this, trainer) != 0) {
       log_("cannot start the trainer thread");
+      if (handle_signals) remove_stop_signal_handlers();
+      release_cpu_dma_latency(dma_fd);
       return 2;
     }
     if (telemetry_ring_) {
@@ -165,10 +161,11 @@ class Runtime {
         timespec ts{0, 1000000};
         nanosleep(&ts, nullptr);
       }
-      if (!rt_report_.ok) {
-        log_(std::string(cfg_.realtime == RealtimeMode::Enforce ? "realtime set-up failed: "
-                                                                : "best-effort realtime: ") +
-             rt_report_.text);
+      if (!rt_report_.ok && cfg_.realtime == RealtimeMode::Enforce) {
+        log_(std::string("realtime set-up failed: ") + rt_report_.text);
+      } else {
+        warnings += rt_report_.text;
+        if (!warnings.empty()) log_("best-effort realtime: " + warnings);
       }
       pthread_join(rt, nullptr);
       if (rt_refused_) rc = 1;
