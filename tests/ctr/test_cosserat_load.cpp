@@ -117,3 +117,35 @@ TEST(CtrContact, NoContactWhenTheTipIsOutsideTheObstacle) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CtrContact, ContactSolvesConvergeAcrossTheWorkspace) {
+  // Random configurations, random plane orientations, 1-12 mm deep into the free tip.
+  const RobotDesign d = rucker2010_design();
+  const JointLimits lim;
+  CosseratModel model(d);
+  Rng rng(5);
+  int contacts = 0;
+  for (int k = 0; k < 150; ++k) {
+    const JointVector q = ogpoe::ctr::test::random_configuration(d, lim, rng);
+    model.reset_guess();
+    TipState free_tip;
+    ASSERT_EQ(model.solve(q, free_tip), Status::Ok);
+    Vec3 n(rng.normal(), rng.normal(), rng.normal());
+    n.normalize();
+    ContactPlane wall;
+    wall.normal = n;
+    wall.offset_m = n.dot(free_tip.position_m) + 1e-3 + 11e-3 * rng.uniform();
+    TipState tip;
+    ASSERT_EQ(model.solve_contact(q, wall, tip), Status::Ok) << "sample " << k;
+    ASSERT_TRUE(tip.in_contact);
+    ++contacts;
+    const double pen = wall.penetration_m(tip.position_m);
+    EXPECT_NEAR(tip.tip_force_n.dot(n), wall.stiffness_n_per_m * pen, 1e-8);
+    EXPECT_LT(pen, wall.penetration_m(free_tip.position_m));
+  }
+  EXPECT_EQ(contacts, 150);
+}
+
+}  // namespace

@@ -53,6 +53,8 @@ Status newton(const Eval& eval, Vec<N>& y, int max_iterations, double tolerance,
   return norm < tolerance ? Status::Ok : Status::OptimizerFailed;
 }
 
+constexpr int kContactStages = 8;
+
 Status check_joints(const JointVector& q) noexcept {
   if (!q.allFinite()) return Status::NonFiniteInput;
   // The transmission model (straight, uniformly twisted tube behind the plate) needs beta <= 0.
@@ -207,7 +209,9 @@ Status CosseratModel::solve_general(const JointVector& q, const Vec3& force_n,
       // Penalty contact: f / k_c equals the penetration of the deformed tip (m).
       D pen = D(plane->offset_m);
       for (int k = 0; k < 3; ++k) pen -= plane->normal[k] * out.p[k];
-      res[5] = f * (1.0 / plane->stiffness_n_per_m) - pen;
+      // In mm: the damped-Newton merit is a max-norm, and a 1 mm contact mismatch weighs like a
+      // 1/m curvature mismatch (which moves the tip by millimetres on this robot).
+      res[5] = (f * (1.0 / plane->stiffness_n_per_m) - pen) * 1e3;
     } else {
       res[5] = f;  // no contact unknown: pin it at zero
     }
@@ -317,6 +321,18 @@ Status CosseratModel::solve_contact(const JointVector& q, const ContactPlane& pl
     y.setZero();
     y.head<3>() = free_tip.base_torsion_per_m;
     s = solve_general(q, Vec3::Zero(), &plane, y, iterations, residual);
+  }
+  if (s != Status::Ok) {
+    // Deep contact: continue in the depth of the plane from just touching the free tip.
+    const double depth = plane.penetration_m(free_tip.position_m);
+    y.setZero();
+    y.head<3>() = free_tip.base_torsion_per_m;
+    ContactPlane stage = plane;
+    for (int k = 1; k <= kContactStages; ++k) {
+      stage.offset_m = plane.offset_m - depth * (1.0 - static_cast<double>(k) / kContactStages);
+      s = solve_general(q, Vec3::Zero(), &stage, y, iterations, residual);
+      if (s != Status::Ok) break;
+    }
   }
   out = TipState{};
   out.iterations = iterations;
