@@ -21,6 +21,7 @@ period_us = 500
 realtime = enforce   # trailing comment
 rt_priority = 90
 rt_cpu = -1
+cpu_dma_latency_us = -1
 joints = 3
 joint_kinds = translation, rotation, rotation
 home = 0.01, 0.1, -0.1
@@ -43,6 +44,7 @@ operator_socket = /run/ogpoe.sock
   EXPECT_EQ(c.realtime, RealtimeMode::Enforce);
   EXPECT_EQ(c.rt_priority, 90);
   EXPECT_EQ(c.rt_cpu, -1);
+  EXPECT_EQ(c.cpu_dma_latency_us, -1);
   EXPECT_EQ(c.joints, 3);
   EXPECT_EQ(c.joint_kind[1], JointKind::Rotation);
   EXPECT_DOUBLE_EQ(c.home[2], -0.1);

@@ -150,6 +150,33 @@ TEST(CheckpointResume, SecondRunResumesStraightIntoLearning) {
   EXPECT_EQ(st.checkpoint_sequence.load(), 2u);
 }
 
+TEST(CheckpointResume, PeriodicCheckpointsDuringARealtimeRun) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.tracker_stale_ms = 1000;
+  cfg.joint_stale_ms = 1000;
+  cfg.init_timeout_ms = 5000;
+  cfg.checkpoint_dir = temp("periodic");
+  cfg.checkpoint_period_s = 0.25;
+  cfg.checkpoint_keep = 2;
+  std::system(("rm -rf '" + cfg.checkpoint_dir + "'").c_str());
+  MonotonicClock clock;
+  LoopbackPlant plant(clock, 6, kHome);
+  TestLearner learner;
+  FollowApp app;
+  Runtime<TestLearner> rt(cfg, learner, plant, app, [](const std::string&) {});
+  std::string err;
+  ASSERT_TRUE(rt.init(err)) << err;
+  ASSERT_EQ(rt.run_realtime(1300, false), 0);
+  const RuntimeStatus& st = rt.status();
+  // 1.3 s: periodic saves at 0.25 s intervals plus the final one at shutdown.
+  EXPECT_GE(st.checkpoints_saved.load(), 4u);
+  EXPECT_EQ(st.checkpoint_failures.load(), 0u);
+  CheckpointStore store(cfg.checkpoint_dir, 2);
+  const std::vector<std::uint64_t> left = store.list();
+  ASSERT_EQ(left.size(), 2u) << "older checkpoints pruned (keep = 2)";
+  EXPECT_EQ(left.back(), st.checkpoint_sequence.load());
+}
+
 TEST(OperatorLink, HandlesStatusHistogramStopAndErrors) {
   RuntimeStatus st;
   st.machine.start(false, 0, 0);
