@@ -1,0 +1,97 @@
+#!/usr/bin/python3
+"""Plots Fig. 3 (lambda and M sweeps: RMSE and K) from ogpoe-sarcos --json output and prints
+the Fig. 4 table as markdown.
+
+    /usr/bin/python3 sim/sarcos/plot_sarcos.py RESULTS.jsonl OUTDIR
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def load(path):
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def sweep_plot(rows, kind, key, xlabel, out, title):
+    pts = sorted((r[key], r["fusion"]["gpoe"]["rmse_all"][0], r["fusion"]["gpoe"]["rmse_held"][0],
+                  r["K"]) for r in rows if r.get("kind") == kind)
+    if not pts:
+        return False
+    x = [p[0] for p in pts]
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot(x, [p[1] for p in pts], "o-", label="RMSE, all test rows")
+    ax.plot(x, [p[2] for p in pts], "s--", label="RMSE, held-out rows")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("RMSE torque 1 [Nm]")
+    ax2 = ax.twinx()
+    ax2.plot(x, [p[3] for p in pts], "^:", color="gray", label="K")
+    ax2.set_ylabel("experts K")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="best")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return True
+
+
+def table(rows, set_name):
+    print(f"\n#### {set_name}\n")
+    print("| method | nMSE all | nMSE held-out | RMSE all | RMSE held-out | K | train s | "
+          "update ms med/p99/max | predict us med | prequential nMSE | sizeof |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if r.get("set") != set_name:
+            continue
+        if r["kind"] == "baseline":
+            s = r["scores"]
+            print(f"| {r['name']} | {s['nmse_all'][0]:.4f} | {s['nmse_held'][0]:.4f} | "
+                  f"{s['rmse_all'][0]:.3f} | {s['rmse_held'][0]:.3f} | | {r['seconds']:.1f} | | | | |")
+        elif r["kind"] == "stream":
+            u, p = r["update_ms"], r["predict_us"]
+            for fname, s in r["fusion"].items():
+                first = fname == "gpoe"
+                cost = (f"{r['K']} | {r['train_seconds']:.1f} | {u['median']:.1f}/{u['p99']:.1f}/"
+                        f"{u['max']:.1f} | {p['median']:.1f} | {r['prequential_nmse'][0]:.4f} | "
+                        f"{r['sizeof'] / 1e6:.1f} MB" if first else " | | | | | ")
+                print(f"| {r['name']} M={r['M']} lambda={r['lambda']:g} {fname} | "
+                      f"{s['nmse_all'][0]:.4f} | {s['nmse_held'][0]:.4f} | {s['rmse_all'][0]:.3f} | "
+                      f"{s['rmse_held'][0]:.3f} | {cost} |")
+        elif r["kind"] == "joints7":
+            s = r["fusion"]["gpoe"]
+            print(f"| {r['name']} (R=7 shared) nMSE per joint | " +
+                  " ".join(f"{v:.4f}" for v in s["nmse_all"]) + " | " +
+                  " ".join(f"{v:.4f}" for v in s["nmse_held"]) + f" | | | {r['K']} | "
+                  f"{r['train_seconds']:.1f} | | | " +
+                  " ".join(f"{v:.4f}" for v in r["prequential_nmse"]) + " | |")
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    rows = load(sys.argv[1])
+    os.makedirs(sys.argv[2], exist_ok=True)
+    for s in sorted({r["set"] for r in rows}):
+        sub = [r for r in rows if r["set"] == s]
+        if sweep_plot(sub, "sweep_lambda", "lambda", "lambda (M = 50)",
+                      os.path.join(sys.argv[2], f"{s}_fig3_lambda.png"),
+                      f"{s}: lambda sweep, M = 50, batches of 100"):
+            print(f"wrote {s}_fig3_lambda.png")
+        if sweep_plot(sub, "sweep_M", "M", "M inducing points (lambda = 3.5)",
+                      os.path.join(sys.argv[2], f"{s}_fig3_M.png"),
+                      f"{s}: M sweep, lambda = 3.5"):
+            print(f"wrote {s}_fig3_M.png")
+        table(rows, s)
+
+
+if __name__ == "__main__":
+    main()

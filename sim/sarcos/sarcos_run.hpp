@@ -1,0 +1,219 @@
+// One OGPoE stream over a SARCOS data set for a compile-time shape (M inducing points, R joints):
+// the paper's protocol (whole-training-set standardisation, batches in file order, test-set
+// evaluation) plus prequential error and cost. Every fusion rule is scored on the same trained
+// model (fusion does not affect training).
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ogpoe/ogpoe_model.hpp"
+#include "sarcos_data.hpp"
+
+namespace sarcos {
+
+inline constexpr int kMaxExperts = 256;  // the reference opens ~80 at lambda 3.5 (issue 6)
+inline constexpr int kMaxBatch = 200;
+
+struct Summary3 {
+  double median = 0, p99 = 0, max = 0;
+};
+inline Summary3 summarize3(std::vector<double> v) {
+  Summary3 s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  s.p99 =
+      v[std::min(n - 1, static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(n))) - 1)];
+  s.max = v.back();
+  return s;
+}
+
+/// What a variant changes relative to the paper (defaults = the paper's protocol).
+struct StreamOptions {
+  std::string name = "ogpoe";
+  double lambda = 3.5;
+  int batch = 100;
+  int init = 100;              ///< N_init > M samples for the first expert
+  int kmax = 0;                ///< 0: kMaxExperts
+  std::vector<int> joints{0};  ///< 0-based torque indices, R of them
+  ogpoe::DpMeansRule rule = ogpoe::DpMeansRule::Radius;
+  bool ell_bound_from_lambda = true;  ///< the paper: l <= 2 lambda
+  double log_prior_std = 0.0;
+  int max_iterations = -1;  ///< -1: library default
+  bool freeze_inducing = false;
+  bool prequential = true;
+  bool all_fusions = true;
+};
+
+struct Scores {
+  std::vector<double> rmse_all, nmse_all, rmse_held, nmse_held;
+};
+
+/// Scores predictions P (R x n_test, data units) against the test targets of `joints`.
+inline Scores score(const DataSet& ds, const std::vector<int>& joints,
+                    const std::vector<double>& P) {
+  const auto R = joints.size();
+  Scores s;
+  for (std::size_t r = 0; r < R; ++r) {
+    const int c = kInputs + joints[r];
+    double sa = 0, sh = 0, ma = 0, mh = 0;
+    int nh = 0;
+    for (int i = 0; i < ds.test.n; ++i) {
+      ma += ds.test.row(i)[c];
+      if (ds.held_out[static_cast<std::size_t>(i)]) {
+        mh += ds.test.row(i)[c];
+        ++nh;
+      }
+    }
+    ma /= ds.test.n;
+    mh /= std::max(1, nh);
+    double va = 0, vh = 0;
+    for (int i = 0; i < ds.test.n; ++i) {
+      const double y = ds.test.row(i)[c];
+      const double e = P[static_cast<std::size_t>(i) * R + r] - y;
+      sa += e * e;
+      va += (y - ma) * (y - ma);
+      if (ds.held_out[static_cast<std::size_t>(i)]) {
+        sh += e * e;
+        vh += (y - mh) * (y - mh);
+      }
+    }
+    s.rmse_all.push_back(std::sqrt(sa / ds.test.n));
+    s.nmse_all.push_back(sa / va);
+    s.rmse_held.push_back(nh ? std::sqrt(sh / nh) : 0.0);
+    s.nmse_held.push_back(vh > 0 ? sh / vh : 0.0);
+  }
+  return s;
+}
+
+struct StreamResult {
+  StreamOptions opt;
+  int M = 0;
+  int K = 0;
+  long capacity_hits = 0, failed_updates = 0;
+  double train_seconds = 0;
+  Summary3 update_ms, predict_us;
+  std::size_t model_bytes = 0;
+  std::vector<std::pair<std::string, Scores>> fusion_scores;  ///< first: the configured rule
+  std::vector<double> preq_rmse, preq_nmse;  ///< over every training row after the first batch
+  std::vector<int> k_trace;                  ///< K after each batch
+};
+
+template <int M, int R>
+StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
+  using Model = ogpoe::OgpoeModel<kInputs, M, R, kMaxExperts, kMaxBatch>;
+  using clock = std::chrono::steady_clock;
+  StreamResult res;
+  res.opt = o;
+  res.M = M;
+  std::vector<double> mean, sd;
+  column_stats(ds.train, mean, sd);  // the paper's protocol: whole-training-set statistics
+  const int n = ds.train.n;
+  std::vector<double> X(static_cast<std::size_t>(n) * kInputs), Y(static_cast<std::size_t>(n) * R);
+  for (int i = 0; i < n; ++i) {
+    for (int d = 0; d < kInputs; ++d)
+      X[static_cast<std::size_t>(i * kInputs + d)] = ds.train.row(i)[d];
+    for (int r = 0; r < R; ++r) {
+      const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
+      Y[static_cast<std::size_t>(i * R + r)] = (ds.train.row(i)[c] - mean[c]) / sd[c];
+    }
+  }
+  auto model = std::make_unique<Model>();
+  res.model_bytes = sizeof(Model);
+  typename Model::Config cfg;
+  cfg.lambda = o.lambda;
+  cfg.rule = o.rule;
+  cfg.fusion = ogpoe::FusionRule::GPoE;
+  for (int d = 0; d < kInputs; ++d) {
+    cfg.input_offset(d) = mean[static_cast<std::size_t>(d)];
+    cfg.input_scale(d) = sd[static_cast<std::size_t>(d)];
+  }
+  cfg.max_experts = o.kmax;
+  cfg.lengthscale_bound_from_lambda = o.ell_bound_from_lambda;
+  cfg.fit.log_prior_std = o.log_prior_std;
+  cfg.fit.freeze_inducing = o.freeze_inducing;
+  if (o.max_iterations >= 0) cfg.fit.max_iterations = o.max_iterations;
+  model->configure(cfg);
+
+  auto predict_data = [&](const double* x, ogpoe::FusionRule rule, double* out) {
+    const auto p = model->predict(x, rule);
+    for (int r = 0; r < R; ++r) {
+      const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
+      out[r] = p.mean(r) * sd[c] + mean[c];
+    }
+  };
+
+  std::vector<double> upd;
+  std::vector<double> pse(R, 0.0), psum(R, 0.0), psq(R, 0.0);
+  long pn = 0;
+  const auto t0 = clock::now();
+  double preq_seconds = 0;
+  int pos = 0;
+  while (pos < n) {
+    const int b = std::min(pos == 0 ? o.init : o.batch, n - pos);
+    if (o.prequential && pos > 0) {
+      // Predict-then-train: what a controller sees (excluded from the training time).
+      const auto ps = clock::now();
+      double out[R];
+      for (int i = pos; i < pos + b; ++i) {
+        predict_data(&X[static_cast<std::size_t>(i * kInputs)], ogpoe::FusionRule::GPoE, out);
+        for (int r = 0; r < R; ++r) {
+          const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
+          const double y = ds.train.row(i)[c];
+          pse[static_cast<std::size_t>(r)] += (out[r] - y) * (out[r] - y);
+          psum[static_cast<std::size_t>(r)] += y;
+          psq[static_cast<std::size_t>(r)] += y * y;
+        }
+        ++pn;
+      }
+      preq_seconds += std::chrono::duration<double>(clock::now() - ps).count();
+    }
+    ogpoe::BatchReport rep;
+    const auto s = clock::now();
+    model->add_batch(&X[static_cast<std::size_t>(pos * kInputs)],
+                     &Y[static_cast<std::size_t>(pos * R)], b, &rep);
+    upd.push_back(std::chrono::duration<double, std::milli>(clock::now() - s).count());
+    res.k_trace.push_back(model->experts());
+    pos += b;
+  }
+  res.train_seconds = std::chrono::duration<double>(clock::now() - t0).count() - preq_seconds;
+  res.update_ms = summarize3(upd);
+  res.K = model->experts();
+  res.capacity_hits = model->capacity_hits();
+  res.failed_updates = model->failed_updates();
+  for (int r = 0; r < R; ++r) {
+    const auto ur = static_cast<std::size_t>(r);
+    const double mu = psum[ur] / std::max(1L, pn);
+    const double var = psq[ur] / std::max(1L, pn) - mu * mu;
+    res.preq_rmse.push_back(std::sqrt(pse[ur] / std::max(1L, pn)));
+    res.preq_nmse.push_back(var > 0 ? pse[ur] / std::max(1L, pn) / var : 0.0);
+  }
+
+  std::vector<ogpoe::FusionRule> rules{ogpoe::FusionRule::GPoE};
+  if (o.all_fusions)
+    for (auto f : {ogpoe::FusionRule::NLE, ogpoe::FusionRule::PoE, ogpoe::FusionRule::BCM,
+                   ogpoe::FusionRule::RBCM, ogpoe::FusionRule::MoE})
+      rules.push_back(f);
+  std::vector<double> P(static_cast<std::size_t>(ds.test.n) * R), pus;
+  for (auto rule : rules) {
+    for (int i = 0; i < ds.test.n; ++i) {
+      double x[kInputs];
+      for (int d = 0; d < kInputs; ++d) x[d] = ds.test.row(i)[d];
+      const auto s = clock::now();
+      predict_data(x, rule, &P[static_cast<std::size_t>(i) * R]);
+      if (rule == ogpoe::FusionRule::GPoE)
+        pus.push_back(std::chrono::duration<double, std::micro>(clock::now() - s).count());
+    }
+    res.fusion_scores.emplace_back(ogpoe::to_string(rule), score(ds, o.joints, P));
+  }
+  res.predict_us = summarize3(pus);
+  return res;
+}
+
+}  // namespace sarcos

@@ -1,0 +1,7 @@
+#include "shapes.hpp"
+
+namespace sarcos {
+StreamResult run_m20_r1(const DataSet& ds, const StreamOptions& o) {
+  return run_stream<20, 1>(ds, o);
+}
+}  // namespace sarcos

@@ -1,0 +1,7 @@
+#include "shapes.hpp"
+
+namespace sarcos {
+StreamResult run_m50_r7(const DataSet& ds, const StreamOptions& o) {
+  return run_stream<50, 7>(ds, o);
+}
+}  // namespace sarcos
