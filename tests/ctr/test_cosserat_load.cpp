@@ -149,3 +149,24 @@ TEST(CtrContact, ContactSolvesConvergeAcrossTheWorkspace) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CtrLoad, LoadedSolvesConvergeAcrossTheWorkspace) {
+  // Random configurations and force directions up to 0.5 N (tip deflections of centimetres).
+  const RobotDesign d = rucker2010_design();
+  const JointLimits lim;
+  CosseratModel model(d);
+  Rng rng(9);
+  for (int k = 0; k < 100; ++k) {
+    const JointVector q = ogpoe::ctr::test::random_configuration(d, lim, rng);
+    Vec3 n(rng.normal(), rng.normal(), rng.normal());
+    n.normalize();
+    model.reset_guess();
+    TipState tip;
+    ASSERT_EQ(model.solve_loaded(q, 0.5 * rng.uniform() * n, tip), Status::Ok) << "sample " << k;
+    EXPECT_LT(tip.residual, 1e-9);
+  }
+}
+
+}  // namespace

@@ -53,7 +53,7 @@ Status newton(const Eval& eval, Vec<N>& y, int max_iterations, double tolerance,
   return norm < tolerance ? Status::Ok : Status::OptimizerFailed;
 }
 
-constexpr int kContactStages = 8;
+constexpr int kLoadStages = 8;  // continuation stages for large loads / deep contact
 
 Status check_joints(const JointVector& q) noexcept {
   if (!q.allFinite()) return Status::NonFiniteInput;
@@ -286,6 +286,16 @@ Status CosseratModel::solve_loaded(const JointVector& q, const Vec3& tip_force_n
   y[4] = m0.y();
   y[5] = 0.0;
   Status s = solve_general(q, tip_force_n, nullptr, y, iterations, residual);
+  if (s != Status::Ok) {
+    // Large loads: continue in the load magnitude from free space.
+    y.setZero();
+    y.head<3>() = free_tip.base_torsion_per_m;
+    s = Status::Ok;
+    for (int k = 1; k <= kLoadStages && s == Status::Ok; ++k) {
+      const Vec3 fk = (static_cast<double>(k) / kLoadStages) * tip_force_n;
+      s = solve_general(q, fk, nullptr, y, iterations, residual);
+    }
+  }
   out = TipState{};
   out.iterations = iterations;
   out.residual = residual;
@@ -328,8 +338,8 @@ Status CosseratModel::solve_contact(const JointVector& q, const ContactPlane& pl
     y.setZero();
     y.head<3>() = free_tip.base_torsion_per_m;
     ContactPlane stage = plane;
-    for (int k = 1; k <= kContactStages; ++k) {
-      stage.offset_m = plane.offset_m - depth * (1.0 - static_cast<double>(k) / kContactStages);
+    for (int k = 1; k <= kLoadStages; ++k) {
+      stage.offset_m = plane.offset_m - depth * (1.0 - static_cast<double>(k) / kLoadStages);
       s = solve_general(q, Vec3::Zero(), &stage, y, iterations, residual);
       if (s != Status::Ok) break;
     }
