@@ -250,3 +250,27 @@ TEST(Lbfgsb, MinimizeDoesNotAllocateAtN1073) {
 }
 
 }  // namespace
+
+namespace {
+
+// Runs everywhere, including the sanitizer builds where allocation counting is unavailable: with
+// assertions enabled (debug presets) any heap allocation by Eigen inside minimize() aborts.
+TEST(Lbfgsb, EigenNoMallocGuardHoldsAtN1073) {
+  constexpr int N = 1073;
+  static ogpoe::Lbfgsb<N> solver;
+  static Rosenbrock<N> f;
+  static Eigen::Matrix<double, N, 1> x, lo, up;
+  for (int i = 0; i < N; ++i) {
+    x(i) = (i % 2 == 0) ? -1.2 : 1.0;
+    lo(i) = -2.0;
+    up(i) = (i % 4 == 0) ? 0.5 : kInf;
+  }
+  Eigen::internal::set_is_malloc_allowed(false);
+  const auto r = solver.minimize(f, x, lo, up);
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(r.status, ogpoe::LbfgsbStatus::Converged) << to_string(r.status);
+  EXPECT_EQ(r.evaluations, f.calls);
+  EXPECT_TRUE((x - lo).minCoeff() >= 0.0 && (up - x).minCoeff() >= 0.0);
+}
+
+}  // namespace
