@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace ogpoe::ctr {
@@ -407,8 +408,10 @@ void CosseratModel::backbone(const JointVector& q, Backbone& out) const noexcept
   double pts[3 * Backbone::kCapacity];
   shoot<double, true, false>(tubes_, options_.steps_per_segment, in, o, pts);
   out.count = 6 * options_.steps_per_segment + 1;
-  for (int k = 0; k < out.count; ++k)
-    out.points_m[k] = Vec3(pts[3 * k], pts[3 * k + 1], pts[3 * k + 2]);
+  for (int k = 0; k < out.count; ++k) {
+    const double* p = pts + 3 * static_cast<std::ptrdiff_t>(k);
+    out.points_m[k] = Vec3(p[0], p[1], p[2]);
+  }
 }
 
 }  // namespace ogpoe::ctr

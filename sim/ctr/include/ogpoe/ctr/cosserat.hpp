@@ -116,7 +116,7 @@ class CosseratModel {
 
   RobotDesign design_;
   SolverOptions options_;
-  detail::TubeConst tubes_[kTubes];
+  detail::TubeConst tubes_[kTubes] = {};
   Vec3 guess_uz_ = Vec3::Zero();
   Eigen::Matrix<double, 6, 1> guess_loaded_ = Eigen::Matrix<double, 6, 1>::Zero();
   bool has_loaded_guess_ = false;

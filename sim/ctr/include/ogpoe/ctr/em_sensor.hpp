@@ -34,7 +34,7 @@ class Rng {
   double normal() noexcept;   ///< standard normal
 
  private:
-  std::uint64_t s_[4];
+  std::uint64_t s_[4] = {};
   double spare_ = 0.0;
   bool has_spare_ = false;
 };
