@@ -1,0 +1,162 @@
+// Memory bounds (docs/wcet.md, "Memory"): sizeof of every capacity-bound type at the paper's
+// shapes against its payload formula in D, M, R, K, N, and the stack frames of the RT-path TU
+// (rt_path.cpp, compiled with -fstack-usage) against fixed budgets.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "wcet_shapes.hpp"
+
+namespace {
+
+using namespace ogpoe::wcet;
+constexpr std::size_t kDouble = sizeof(double);
+
+// Doubles an expert's state holds: theta (D+2), Z and Z_scaled (2DM), P and Cvar (2M^2), H and
+// alpha (2MR), Z_scaled_sq (M), 1/l (D), const_term, last_free_energy.
+constexpr std::size_t expert_doubles(int D, int M, int R) {
+  return static_cast<std::size_t>((D + 2) + 2 * D * M + 2 * M * M + 2 * M * R + M + D + 2);
+}
+// A predictor: log sf2, log sn2, 1/l (D), Z_scaled (DM), |z|^2 (M), alpha (MR), Cvar (M^2).
+constexpr std::size_t predictor_doubles(int D, int M, int R) {
+  return static_cast<std::size_t>(2 + D + D * M + M + M * R + M * M);
+}
+// The bound's workspace: X (DN), Y (NR), Z_a (DM), P_a (M^2), H_a (MR), 19 M x M, 3 M x N,
+// 4 M x R, the residual (NR), const_a.
+constexpr std::size_t bound_doubles(int D, int M, int R, int N) {
+  return static_cast<std::size_t>(D * N + N * R + D * M + M * M + M * R + 19 * M * M + 3 * M * N +
+                                  4 * M * R + N * R + 1);
+}
+
+template <class T>
+void expect_between(const char* what, std::size_t payload_bytes, std::size_t slack_bytes) {
+  std::printf("  sizeof(%s) = %zu bytes (payload %zu)\n", what, sizeof(T), payload_bytes);
+  EXPECT_GE(sizeof(T), payload_bytes) << what;
+  EXPECT_LE(sizeof(T), payload_bytes + slack_bytes)
+      << what << " grew beyond its capacity formula (docs/wcet.md)";
+}
+
+TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
+  constexpr int D = kSarcosD, M = kSarcosM, R = kSarcosR, K = kMaxExperts, N = kBatch;
+  expect_between<SarcosExpert>("SparseGpExpert<21,50,1>", kDouble * expert_doubles(D, M, R), 128);
+  expect_between<ogpoe::GpPredictor<D, M, R>>("GpPredictor<21,50,1>",
+                                              kDouble * predictor_doubles(D, M, R), 64);
+  expect_between<ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>>(
+      "SparseGpExpert<6,25,3>", kDouble * expert_doubles(kCtrD, kCtrM, kCtrR), 128);
+  expect_between<SarcosBound>("OnlineBound<21,50,1,100>", kDouble * bound_doubles(D, M, R, N), 256);
+  // L-BFGS-B: S and Y (2 N m) plus 14 N-vectors and 4 N int vectors (lbfgsb.hpp), m = 10, plus
+  // O(m^2) matrices.
+  constexpr std::size_t n = kSarcosVars, m = 10;
+  expect_between<SarcosLbfgsb>("Lbfgsb<1073>", kDouble * (2 * n * m + 14 * n) + 4 * 4 * n,
+                               kDouble * 60 * m * m + 1024);
+  // The snapshot: K predictors, the cluster means (DK) and the input scaling (2D).
+  expect_between<SarcosModel::Snapshot>(
+      "Snapshot<21,50,1,K=16>",
+      K * sizeof(ogpoe::GpPredictor<D, M, R>) + kDouble * static_cast<std::size_t>(D * K + 2 * D),
+      128);
+  // The model: K experts + K predictors + one trainer + batch buffers (2 D N + 2 R N) + means.
+  const std::size_t model_payload =
+      K * (sizeof(SarcosExpert) + sizeof(ogpoe::GpPredictor<D, M, R>)) + sizeof(SarcosTrainer) +
+      kDouble * static_cast<std::size_t>(2 * D * N + 2 * R * N + D * K + D * M + K);
+  expect_between<SarcosModel>("OgpoeModel<21,50,1,16,100>", model_payload, 4096);
+  const std::size_t ctr_payload = K * (sizeof(ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>) +
+                                       sizeof(ogpoe::GpPredictor<kCtrD, kCtrM, kCtrR>)) +
+                                  sizeof(ogpoe::ExpertTrainer<kCtrD, kCtrM, kCtrR, N>) +
+                                  kDouble * static_cast<std::size_t>(2 * kCtrD * N + 2 * kCtrR * N +
+                                                                     kCtrD * K + kCtrD * kCtrM + K);
+  expect_between<CtrModel>("OgpoeModel<6,25,3,16,100>", ctr_payload, 4096);
+  // The trainer is the bound, the optimiser and the inducing selection over M + N candidates;
+  // absolute caps keep the documented totals honest (docs/wcet.md).
+  std::printf("  sizeof(ExpertTrainer<21,50,1,100>) = %zu\n", sizeof(SarcosTrainer));
+  EXPECT_LE(sizeof(SarcosTrainer), sizeof(SarcosBound) + sizeof(SarcosLbfgsb) + 200 * 1024u);
+  EXPECT_LE(sizeof(SarcosModel), 3u * 1024 * 1024) << "SARCOS model over its 3 MiB budget";
+  EXPECT_LE(sizeof(CtrModel), 1u * 1024 * 1024) << "CTR model over its 1 MiB budget";
+}
+
+struct Frame {
+  std::string function;
+  long bytes = -1;
+  std::string qualifier;
+};
+
+// .su lines: "<file>:<line>:<col>:<function>\t<bytes>\t<static|dynamic|dynamic,bounded>".
+std::vector<Frame> read_frames() {
+  std::vector<Frame> frames;
+  std::ifstream f(OGPOE_WCET_SU_FILE);
+  std::string line;
+  while (std::getline(f, line)) {
+    const auto t1 = line.find('\t');
+    const auto t2 = line.find('\t', t1 + 1);
+    if (t1 == std::string::npos || t2 == std::string::npos) continue;
+    Frame fr;
+    fr.function = line.substr(0, t1);
+    fr.bytes = std::stol(line.substr(t1 + 1, t2 - t1 - 1));
+    fr.qualifier = line.substr(t2 + 1);
+    frames.push_back(fr);
+  }
+  return frames;
+}
+
+bool is_dynamic_unbounded(const Frame& fr) {
+  return fr.qualifier == "dynamic";
+}
+
+TEST(MemoryBounds, RtPathStackFramesAreStaticAndBounded) {
+  const auto frames = read_frames();
+  ASSERT_FALSE(frames.empty()) << OGPOE_WCET_SU_FILE
+                               << " missing or empty: rt_path.cpp must be built with -fstack-usage";
+  // The predict path (RT thread): entry point -> fused_predict -> predict_from_cache | fuse, the
+  // non-inlined functions besides libm. "dynamic,bounded" is GCC's mark for a realigned frame
+  // (aligned Eigen types). The chain's sum is the RT stack bound (docs/wcet.md).
+  const struct {
+    const char* name;
+    long budget;
+  } rt[] = {{"wcet::predict_sarcos", 512}, {"wcet::predict_ctr", 512},
+            {"ogpoe::fuse(", 512},         {"::fused_predict(", 2048},
+            {"predict_from_cache(", 2048}, {"wcet::evaluate_bound_sarcos", 512},
+            {"wcet::update_sarcos", 4096}, {"wcet::minimize_sarcos", 4096}};
+  for (const auto& e : rt) {
+    int found = 0;
+    for (const Frame& fr : frames) {
+      if (fr.function.find(e.name) == std::string::npos) continue;
+      ++found;
+      std::printf("  %-28s %7ld bytes %-16s (budget %ld)\n", e.name, fr.bytes, fr.qualifier.c_str(),
+                  e.budget);
+      EXPECT_LE(fr.bytes, e.budget) << e.name;
+      EXPECT_FALSE(is_dynamic_unbounded(fr)) << e.name << " has an unbounded (alloca) frame";
+    }
+    EXPECT_GT(found, 0) << e.name << " not in " << OGPOE_WCET_SU_FILE;
+  }
+  // Deepest predict chain: the largest frame of each level (the two shapes are separate chains).
+  long chain = 0;
+  for (const char* level :
+       {"wcet::predict_", "::fused_predict(", "predict_from_cache(", "ogpoe::fuse("}) {
+    long worst = 0;
+    for (const Frame& fr : frames)
+      if (fr.function.find(level) != std::string::npos) worst = std::max(worst, fr.bytes);
+    chain += worst;
+  }
+  std::printf("  predict chain bound: %ld bytes (budget 4096, plus libm exp/log)\n", chain);
+  EXPECT_LE(chain, 4096);
+  // The training path. No recursion in lib/, so the deepest chain through the TU's non-inlined
+  // functions is at most the sum of all their frames. The only unbounded ("dynamic") frames are
+  // Eigen's GEMM/TRSM kernels, whose alloca'd blocking buffers Eigen caps by its blocking sizes
+  // (docs/wcet.md, "Stack"); anything else dynamic fails.
+  long total = 0, largest = 0;
+  for (const Frame& fr : frames) {
+    total += fr.bytes;
+    largest = std::max(largest, fr.bytes);
+    if (is_dynamic_unbounded(fr) && fr.function.find("Eigen::internal::") == std::string::npos)
+      ADD_FAILURE() << fr.function << ": unbounded stack outside Eigen's product kernels";
+  }
+  std::printf("  %zu frames in rt_path.cpp: largest %ld bytes, sum %ld bytes (budget 1 MiB)\n",
+              frames.size(), largest, total);
+  EXPECT_LE(total, 1L << 20) << "training-path stack bound over 1 MiB";
+}
+
+}  // namespace
