@@ -30,6 +30,12 @@ struct CosseratMean {
   CosseratModel* model;
   int* failures;
 };
+// Learned mode: a constant prior mean, the average of the initial measurements (no physics; it
+// only keeps a new expert far from its data from predicting a tip at the origin).
+void constant_mean(const double*, double* out, const void* context) {
+  const auto* c = static_cast<const Vec3*>(context);
+  for (int r = 0; r < 3; ++r) out[r] = (*c)(r);
+}
 void cosserat_mean(const double* x, double* out, const void* context) {
   const auto* c = static_cast<const CosseratMean*>(context);
   TipState tip;
@@ -60,7 +66,7 @@ class Bench {
         learned_(std::make_unique<Model>()),
         hybrid_(std::make_unique<Model>()) {
     mean_ctx_ = CosseratMean{&hybrid_solver_, &result_.failed_solves};
-    learned_->configure(model_config(o, offset));
+    learned_config_ = model_config(o, offset);
     Model::Config hc = model_config(o, offset);
     hc.mean_function.fn = &cosserat_mean;
     hc.mean_function.context = &mean_ctx_;
@@ -85,6 +91,10 @@ class Bench {
       for (int j = 0; j < 6; ++j) X[static_cast<std::size_t>(6 * i + j)] = q[i](j);
       for (int r = 0; r < 3; ++r) Y[static_cast<std::size_t>(3 * i + r)] = y(r);
     }
+    prior_mean_mm_ = Eigen::Map<const Eigen::Matrix3Xd>(Y.data(), 3, n).rowwise().mean();
+    learned_config_.mean_function.fn = &constant_mean;
+    learned_config_.mean_function.context = &prior_mean_mm_;
+    learned_->configure(learned_config_);
     if (learned_->add_batch(X.data(), Y.data(), n) != Status::Ok) ++result_.failed_updates;
     if (hybrid_->add_batch(X.data(), Y.data(), n) != Status::Ok) ++result_.failed_updates;
   }
@@ -159,6 +169,8 @@ class Bench {
   EmSensor sensor_;
   std::unique_ptr<Model> learned_, hybrid_;
   CosseratMean mean_ctx_{};
+  Model::Config learned_config_;
+  Vec3 prior_mean_mm_ = Vec3::Zero();
   Result result_;
   std::uint64_t t_us_ = 0;
   double t_update_us_ = 0, max_update_us_ = 0, t_hybrid_update_us_ = 0;
