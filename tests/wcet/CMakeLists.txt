@@ -38,6 +38,10 @@ target_link_options(ogpoe_wcet_probe PRIVATE -Wl,-z,now)
 ogpoe_apply_warnings(ogpoe_wcet_probe)
 
 ogpoe_add_gtest_dir(wcet LIBS ogpoe_wcet_fixtures)
+set(OGPOE_WCET_SANITIZED 0)
+if(OGPOE_SANITIZE)
+  set(OGPOE_WCET_SANITIZED 1)
+endif()
 set(OGPOE_WCET_CROSS 0)
 if(CMAKE_CROSSCOMPILING)
   set(OGPOE_WCET_CROSS 1)
@@ -45,7 +49,7 @@ endif()
 target_compile_definitions(ogpoe_wcet_test_callgrind PRIVATE
   OGPOE_WCET_PROBE="$<TARGET_FILE:ogpoe_wcet_probe>"
   OGPOE_WCET_RECORDED="${CMAKE_CURRENT_SOURCE_DIR}/callgrind_recorded.txt"
-  OGPOE_WCET_CROSS=${OGPOE_WCET_CROSS} OGPOE_WCET_SANITIZE="${OGPOE_SANITIZE}")
+  OGPOE_WCET_CROSS=${OGPOE_WCET_CROSS} OGPOE_WCET_SANITIZED=${OGPOE_WCET_SANITIZED})
 add_dependencies(ogpoe_wcet_test_callgrind ogpoe_wcet_probe)
 target_compile_definitions(ogpoe_wcet_test_memory_bounds PRIVATE
   OGPOE_WCET_SU_FILE="${OGPOE_WCET_SU_FILE}")

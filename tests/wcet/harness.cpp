@@ -480,9 +480,30 @@ int main(int argc, char** argv) {
       sizeof(ogpoe::GpPredictor<kSarcosD, kSarcosM, kSarcosR>), sizeof(SarcosTrainer),
       sizeof(SarcosBound), sizeof(SarcosLbfgsb), sizeof(CtrModel), sizeof(CtrModel::Snapshot));
   if (FILE* su = std::fopen(OGPOE_WCET_SU_FILE, "r")) {
-    std::printf("  stack frames (-fstack-usage, rt_path.cpp):\n");
-    char line[2048];
-    while (std::fgets(line, sizeof line, su)) std::printf("    %s", line);
+    // The entry points and the predict chain; test_memory_bounds.cpp bounds them all.
+    std::printf("  stack frames (-fstack-usage, rt_path.cpp; bytes, qualifier, function):\n");
+    static char line[8192];
+    long total = 0, frames = 0;
+    while (std::fgets(line, sizeof line, su)) {
+      char* t1 = std::strchr(line, '\t');
+      if (t1 == nullptr) continue;
+      *t1 = '\0';
+      const long bytes = std::atol(t1 + 1);
+      char* qual = std::strchr(t1 + 1, '\t');
+      total += bytes;
+      ++frames;
+      const bool rt = std::strstr(line, "wcet::") || std::strstr(line, "fused_predict(") ||
+                      std::strstr(line, "predict_from_cache(") || std::strstr(line, "ogpoe::fuse(");
+      if (!rt) continue;
+      char* name = std::strstr(line, "ogpoe::");
+      char* bracket = name != nullptr ? std::strstr(name, " [with") : nullptr;
+      if (bracket != nullptr) *bracket = '\0';
+      if (qual != nullptr) qual[std::strcspn(qual, "\n")] = '\0';
+      std::printf("    %7ld  %-16s %.110s\n", bytes, qual != nullptr ? qual + 1 : "",
+                  name != nullptr ? name : line);
+    }
+    std::printf("    %ld frames in the TU, sum %ld bytes (the training-path bound)\n", frames,
+                total);
     std::fclose(su);
   } else {
     std::printf("  stack frames: %s not found (built elsewhere?)\n", OGPOE_WCET_SU_FILE);

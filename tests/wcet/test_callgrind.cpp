@@ -43,7 +43,7 @@ std::string toolchain() {
 
 const char* skip_reason() {
   if (OGPOE_WCET_CROSS) return "cross build: valgrind cannot run the emulated target";
-  if (std::string(OGPOE_WCET_SANITIZE).size() > 0) return "sanitizer build: counts differ";
+  if (OGPOE_WCET_SANITIZED) return "sanitizer build: counts differ";
 #ifndef NDEBUG
   return "not an optimised (NDEBUG) build: the recorded counts are for Release";
 #endif
