@@ -64,12 +64,15 @@ case "$mode" in
     cmake --build "$b" -j2 --target ogpoe_wcet_m7_predict
     echo "== predict-only image (text = predict path at both shapes + libm + start-up):"
     arm-none-eabi-size "$b/ogpoe_wcet_m7_predict"
+    obj=$(find "$b/CMakeFiles/ogpoe_wcet_m7_rt.dir" -name 'rt_path.cpp.o*' ! -name '*.d' | head -1)
     echo "== rt_path.cpp object (every RT and training entry point):"
-    arm-none-eabi-size -t "$b"/CMakeFiles/ogpoe_wcet_m7_rt.dir/__/rt_path.cpp.o
+    arm-none-eabi-size "$obj"
     echo "== largest functions of the predict image:"
     arm-none-eabi-nm -C --size-sort -S "$b/ogpoe_wcet_m7_predict" | tail -8
     echo "== stack frames (Cortex-M7):"
-    cat "$b"/CMakeFiles/ogpoe_wcet_m7_rt.dir/__/rt_path.cpp.su
+    grep -E 'wcet::|fused_predict|predict_from_cache|ogpoe::fuse' "${obj%.o*}.su" |
+      awk -F'\t' '{ sub(/ \[with.*/, "", $1); sub(/^.*:[0-9]+:[0-9]+:/, "", $1);
+                    printf "  %7d  %-16s %.100s\n", $2, $3, $1 }'
     ;;
   *)
     sed -n '2,15p' "$0"

@@ -37,6 +37,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Options {
   long calls = 1000000;       // predict calls per shape and condition
+  long flushed_calls = -1;    // flushed condition (each call walks the buffer); -1: calls
   long bound_calls = 20000;   // bound + gradient evaluations
   long optimiser_runs = 200;  // L-BFGS-B runs (each up to 60 iterations)
   long updates = 1000;        // full expert updates
@@ -211,7 +212,8 @@ std::string machine_label() {
 
 void usage(const char* argv0) {
   std::fprintf(stderr,
-               "usage: %s [--quick | --smoke] [--calls N] [--bound-calls N] [--updates N]\n"
+               "usage: %s [--quick | --smoke] [--calls N] [--flushed-calls N] [--bound-calls N]\n"
+               "          [--updates N]\n"
                "          [--optimiser-runs N] [--cpu C] [--neighbour-cpu C] [--flush-mib N]\n"
                "          [--out DIR]\n",
                argv0);
@@ -245,6 +247,8 @@ int main(int argc, char** argv) {
       o.flush_bytes = std::size_t{4} << 20;
     } else if (a == "--calls") {
       o.calls = std::atol(next());
+    } else if (a == "--flushed-calls") {
+      o.flushed_calls = std::atol(next());
     } else if (a == "--bound-calls") {
       o.bound_calls = std::atol(next());
     } else if (a == "--updates") {
@@ -264,7 +268,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (o.calls < 1 || o.bound_calls < 1 || o.updates < 1 || o.optimiser_runs < 1) {
+  if (o.flushed_calls < 0) o.flushed_calls = o.calls;
+  if (o.calls < 1 || o.flushed_calls < 1 || o.bound_calls < 1 || o.updates < 1 ||
+      o.optimiser_runs < 1) {
     usage(argv[0]);
     return 2;
   }
@@ -371,9 +377,10 @@ int main(int argc, char** argv) {
       }
       for (int shape = 0; shape < 2; ++shape) {
         Series& s = *pred[shape][c];
-        progress(s.name.c_str(), 0, o.calls);
+        const long calls = c == 1 ? std::min(o.flushed_calls, o.calls) : o.calls;
+        progress(s.name.c_str(), 0, calls);
         double mean[3], var[3];
-        for (long i = 0; i < o.calls; ++i) {
+        for (long i = 0; i < calls; ++i) {
           const int q = static_cast<int>(i % kQueries);
           if (c == 1) flush_caches(flush.data(), flush.size());
           const std::int64_t t0 = now_ns();
