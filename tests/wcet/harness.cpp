@@ -292,13 +292,15 @@ int main(int argc, char** argv) {
   const bool locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
   sched_param sp{};
   sp.sched_priority = 80;
-  const bool fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+  // Not in --smoke (ctest): a functional run has no business taking a real-time priority.
+  const bool fifo = !o.smoke && sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
 
   std::printf(
       "WCET harness (%s)\n  machine: %s\n  pinned to CPU %d, noisy neighbour on CPU %d, "
       "mlockall %s, SCHED_FIFO %s\n",
       o.smoke ? "smoke: functional only, timings not meaningful" : "observed maxima", label.c_str(),
-      cpu, neighbour_cpu, locked ? "yes" : "no (unprivileged)", fifo ? "yes" : "no (unprivileged)");
+      cpu, neighbour_cpu, locked ? "yes" : "no (unprivileged)",
+      fifo ? "yes" : (o.smoke ? "not tried (smoke)" : "no (unprivileged)"));
   std::fflush(stdout);
   if (build_sarcos_model(g_sarcos, o.fixture_iterations) != ogpoe::Status::Ok ||
       build_ctr_model(g_ctr, o.fixture_iterations) != ogpoe::Status::Ok ||

@@ -15,7 +15,7 @@ add_subdirectory(${OGPOE_ROOT}/lib ${CMAKE_CURRENT_BINARY_DIR}/lib)
 add_library(ogpoe_wcet_m7_rt STATIC ../rt_path.cpp)
 target_include_directories(ogpoe_wcet_m7_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(ogpoe_wcet_m7_rt PUBLIC ogpoe::lib)
-target_compile_options(ogpoe_wcet_m7_rt PRIVATE -fstack-usage)
+target_compile_options(ogpoe_wcet_m7_rt PRIVATE -fstack-usage -Wno-psabi)
 ogpoe_apply_warnings(ogpoe_wcet_m7_rt)
 
 add_executable(ogpoe_wcet_m7_predict predict_image.cpp)
