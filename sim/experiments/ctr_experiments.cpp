@@ -202,13 +202,18 @@ ErrorStats pass_stats(const Result& r, int model, int pass, bool against_true) {
 }
 
 int recovery_steps(const Result& r, int model, int from, double threshold_mm, int hold) {
-  int run = 0;
+  if (from < 0) return -1;
   const int n = static_cast<int>(r.steps.size());
+  bool exceeded = false;
+  int run = 0;
   for (int k = from; k < n; ++k) {
-    run = r.steps[static_cast<std::size_t>(k)].error_true_mm[model] < threshold_mm ? run + 1 : 0;
+    const bool below = r.steps[static_cast<std::size_t>(k)].error_true_mm[model] < threshold_mm;
+    if (!below) exceeded = true;
+    if (!exceeded) continue;
+    run = below ? run + 1 : 0;
     if (run >= hold) return k - hold + 1 - from;
   }
-  return -1;
+  return exceeded ? -1 : 0;
 }
 
 Result run_free_space(const ExperimentOptions& o) {

@@ -28,6 +28,10 @@ struct ExperimentOptions {
 };
 
 /// One step of an experiment, all positions in mm (tracker/world frame).
+/// The short CI version (tests/experiments, `--quick`).
+inline constexpr int kQuickWorkspacePoints = 200;
+inline constexpr int kQuickTrianglePointsPerEdge = 30;
+
 struct StepRecord {
   int pass = 0;
   int index = 0;
@@ -69,8 +73,10 @@ Result run_dynamic_load(const ExperimentOptions& o);
 /// Errors of one model over the steps of one pass (pass < 0: all), against measured or true tip.
 ErrorStats pass_stats(const Result& r, int model, int pass, bool against_true);
 
-/// Steps after `from` (in r.steps) until model's error vs the true tip stays below threshold for
-/// `hold` consecutive steps; -1 if never.
+/// Recovery after an event at step `from`: once the model's error vs the true tip has exceeded
+/// `threshold_mm` (at or after `from`), the steps from `from` until it has stayed below the
+/// threshold for `hold` consecutive steps (counted to the first of them). 0 if the error never
+/// exceeds the threshold after the event, -1 if it never recovers.
 int recovery_steps(const Result& r, int model, int from, double threshold_mm, int hold = 5);
 
 /// Writes the per-step CSV read by plot_ctr.py.

@@ -1,6 +1,7 @@
 // ogpoe-ctr-experiments: both CTR experiments of the OGPoE paper (Section V) on the simulated
 // robot, printing the results table (docs/results/ctr.md).
-//   ogpoe-ctr-experiments [--csv-dir DIR] [--lambda L] [--alpha-scale RAD] [--beta-scale M]
+//   ogpoe-ctr-experiments [--quick] [--csv-dir DIR] [--lambda L] [--alpha-scale RAD] [--beta-scale
+//   M]
 // --csv-dir writes free_space.csv and dynamic_load.csv for sim/experiments/plot_ctr.py.
 #include <chrono>
 #include <cstdio>
@@ -39,6 +40,10 @@ int main(int argc, char** argv) {
     const bool has_value = i + 1 < argc;
     if (std::strcmp(argv[i], "--csv-dir") == 0 && has_value) {
       csv_dir = argv[++i];
+    } else if (std::strcmp(argv[i], "--quick") == 0) {
+      // The CI version (tests/experiments): shorter paths, same models.
+      o.workspace_points = kQuickWorkspacePoints;
+      o.triangle_points_per_edge = kQuickTrianglePointsPerEdge;
     } else if (std::strcmp(argv[i], "--lambda") == 0 && has_value) {
       o.lambda = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--alpha-scale") == 0 && has_value) {
@@ -46,9 +51,10 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--beta-scale") == 0 && has_value) {
       o.beta_scale_m = std::atof(argv[++i]);
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--csv-dir DIR] [--lambda L] [--alpha-scale RAD] [--beta-scale M]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--quick] [--csv-dir DIR] [--lambda L] [--alpha-scale RAD] [--beta-scale M]\n",
+          argv[0]);
       return 2;
     }
   }
