@@ -20,7 +20,7 @@ TEST(CtrConvergence, ColdSolvesConvergeEverywhereInTheLimits) {
   CosseratModel model(d);
   Rng rng(31);
   int worst_iterations = 0;
-  for (int k = 0; k < 300; ++k) {
+  for (int k = 0; k < 200; ++k) {  // (ogpoe_ctr_report runs 2000)
     const JointVector q = ogpoe::ctr::test::random_configuration(d, lim, rng);
     ASSERT_TRUE(lim.contains(d, q));
     model.reset_guess();
