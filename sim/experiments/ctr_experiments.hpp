@@ -19,8 +19,11 @@ inline constexpr const char* kModelNames[kModels] = {"analytical", "learned", "h
 
 struct ExperimentOptions {
   double lambda = 3.75;           ///< DP-means radius in scaled joint units (the paper)
-  double beta_scale_m = 1e-3;     ///< translations enter the GP in mm
-  double alpha_scale_rad = 0.05;  ///< rotations in units of 0.05 rad (2.9 deg, see docs)
+  // Fixed input scaling (q - q0) / scale: translations in units of 5 mm, rotations in rad, so the
+  // ~30 mm translation ranges and the 2 pi rotation ranges both span ~6 units and lambda = 3.75
+  // gives a handful of experts over the workspace (docs/results/ctr.md compares other scalings).
+  double beta_scale_m = 5e-3;
+  double alpha_scale_rad = 1.0;
   int workspace_points = 600;
   int passes = 2;
   int triangle_points_per_edge = 100;
