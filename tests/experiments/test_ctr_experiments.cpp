@@ -1,0 +1,79 @@
+// Short versions of both CTR experiments (ogpoe-ctr-experiments --quick): 50 near-home samples +
+// a 200-point workspace trajectory twice, and a 90-point triangle twice with the obstacle on the
+// first pass. Bounds are the measured values of this configuration (docs/results/ctr.md) with
+// margin (measured: free space pass 2 vs true learned 0.43, hybrid 0.32, analytical 4.78 mm, K 5;
+// triangle learned 1.18, hybrid 1.23 mm vs measured). The simulation is deterministic, so a change
+// beyond them is a behaviour change.
+#include <gtest/gtest.h>
+
+#include "ctr_experiments.hpp"
+
+namespace ex = ogpoe::ctr::experiments;
+
+namespace {
+
+ex::ExperimentOptions quick() {
+  ex::ExperimentOptions o;
+  o.workspace_points = ex::kQuickWorkspacePoints;
+  o.triangle_points_per_edge = ex::kQuickTrianglePointsPerEdge;
+  return o;
+}
+
+constexpr int kAnalytical = 0, kLearned = 1, kHybrid = 2;
+
+}  // namespace
+
+TEST(CtrExperiments, FreeSpaceLearnsBelowTheAnalyticalError) {
+  const ex::Result r = ex::run_free_space(quick());
+  ASSERT_EQ(r.steps.size(), 2u * ex::kQuickWorkspacePoints);
+  EXPECT_EQ(r.failed_solves, 0);
+  EXPECT_EQ(r.failed_updates, 0);
+  // The analytical model does not learn: its error is the true robot's calibrated band.
+  const ex::ErrorStats ana = ex::pass_stats(r, kAnalytical, -1, true);
+  EXPECT_GT(ana.mean, 4.3);
+  EXPECT_LT(ana.mean, 5.3);
+  // Second pass: both GP models have seen the path once.
+  const ex::ErrorStats gp2 = ex::pass_stats(r, kLearned, 1, true);
+  const ex::ErrorStats hy2 = ex::pass_stats(r, kHybrid, 1, true);
+  EXPECT_LT(gp2.mean, 0.8);
+  EXPECT_LT(hy2.mean, 0.6);
+  EXPECT_LT(hy2.mean, ana.mean);
+  // Learning helps: the second pass is better than the first for the learned model.
+  EXPECT_LT(gp2.mean, ex::pass_stats(r, kLearned, 0, true).mean);
+  // Errors against the measurement include the EM noise (0.48 mm RMS) on top.
+  EXPECT_GT(ex::pass_stats(r, kHybrid, 1, false).mean, hy2.mean);
+  const int k = r.steps.back().experts_learned;
+  EXPECT_GE(k, 2);
+  EXPECT_LE(k, 12);
+}
+
+TEST(CtrExperiments, DynamicLoadContactAndUnlearning) {
+  const ex::Result r = ex::run_dynamic_load(quick());
+  const int n = 3 * ex::kQuickTrianglePointsPerEdge;
+  ASSERT_EQ(r.steps.size(), 2u * static_cast<unsigned>(n));
+  EXPECT_EQ(r.failed_solves, 0);
+  EXPECT_EQ(r.failed_updates, 0);
+  int first_contact = -1, contacts_pass2 = 0;
+  for (int i = 0; i < 2 * n; ++i) {
+    const ex::StepRecord& s = r.steps[static_cast<std::size_t>(i)];
+    if (s.in_contact && s.pass == 0 && first_contact < 0) first_contact = i;
+    if (s.in_contact && s.pass == 1) ++contacts_pass2;
+  }
+  ASSERT_GE(first_contact, 0) << "the obstacle is never touched";
+  EXPECT_EQ(contacts_pass2, 0) << "the obstacle is removed for pass 2";
+  // Contact deflects the tip: the analytical model's worst error is on the loaded pass.
+  EXPECT_GT(ex::pass_stats(r, kAnalytical, 0, true).max,
+            ex::pass_stats(r, kAnalytical, 1, true).max + 3.0);
+  const ex::ErrorStats hy = ex::pass_stats(r, kHybrid, -1, false);
+  const ex::ErrorStats gp = ex::pass_stats(r, kLearned, -1, false);
+  EXPECT_LT(hy.mean, 2.0);
+  EXPECT_LT(gp.mean, 2.0);
+  EXPECT_LT(hy.mean, ex::pass_stats(r, kAnalytical, -1, false).mean);
+  // Un-learning: after the removal both GP models come back below 1.5 mm (measured 24 and 25
+  // steps).
+  for (int m : {kLearned, kHybrid}) {
+    const int rec = ex::recovery_steps(r, m, first_contact + n, 1.5);
+    EXPECT_GE(rec, 0) << ex::kModelNames[m];
+    EXPECT_LE(rec, 40) << ex::kModelNames[m];
+  }
+}
