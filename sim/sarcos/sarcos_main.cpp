@@ -28,7 +28,9 @@ struct Args {
   int M = 50;
   bool sweep = false, joints7 = true;
   std::vector<int> exact{2000, 4000};
-  int exact_evals = 60;
+  int exact_evals = 40;    ///< L-BFGS-B evaluations of the NLML on the fit subset
+  int exact_fit_n = 1000;  ///< the hyperparameters are fitted on this many of the subset's points
+  int exact_refine = 4;    ///< then refined with this many evaluations on subsets <= 2000
   unsigned seed = 1;
 };
 
@@ -43,7 +45,8 @@ std::vector<std::string> split(const std::string& s) {
 
 const char* kUsage =
     "ogpoe-sarcos [--data-dir DIR] [--sets real,gpml] [--rows N] [--variants LIST] [--sweep]\n"
-    "             [--no-joints7] [--exact N1,N2|none] [--exact-evals E] [--seed S] [--json OUT]\n"
+    "             [--no-joints7] [--exact N1,N2|none] [--exact-evals E] [--exact-fit-n N]\n"
+    "             [--exact-refine E] [--seed S] [--json OUT]\n"
     "  DIR (or OGPOE_DATA_DIR) holds sarcos_real/ and sarcos/ (see docs/results/sarcos.md).\n"
     "  variants: paper (M=50, lambda=3.5, radius rule, l <= 2 lambda), single (lambda=inf, K=1),\n"
     "            improved (see docs), noellcap, prior, sqrule, lambdaX.Y (paper with lambda X.Y)\n";
@@ -135,6 +138,7 @@ bool variant(const std::string& v, StreamOptions& o, int& M) {
   if (v == "single") {  // lambda = infinity: one streaming expert sees every sample
     o.lambda = 1e9;
     o.kmax = 1;
+    o.initial_lengthscale = 3.5;  // the paper's experts start at l = lambda = 3.5
     o.all_fusions = false;
     return true;
   }
@@ -264,16 +268,31 @@ void exact_baselines(Out& out, const DataSet& ds, const Args& a) {
         X(i, d) = (row[d] - mean[static_cast<std::size_t>(d)]) / sd[static_cast<std::size_t>(d)];
       y(i) = (row[c] - mean[c]) / sd[c];
     }
-    const int evals = n > 2000 ? std::max(2, a.exact_evals / 4) : a.exact_evals;
-    h = fit_exact_gp(X, y, h, evals);
+    // Cost: one NLML evaluation is O(n^3) (K^-1 for the gradient), about 8x dearer at 4,000 than
+    // at 2,000 points. So: fit on the first exact_fit_n points of the (random) subset, then refine
+    // on the whole subset when it has <= 2,000 points; the 4,000-point GP reuses that fit.
+    const bool reuse = h.evaluations > 0;
+    if (!reuse) {
+      const int nf = std::min(n, a.exact_fit_n);
+      h = fit_exact_gp(X.topRows(nf), y.head(nf), h, a.exact_evals);
+    }
+    double fit_seconds = reuse ? 0.0 : h.fit_seconds;
+    int evaluations = reuse ? 0 : h.evaluations;
+    if (n <= 2000 && a.exact_refine > 1) {
+      h = fit_exact_gp(X, y, h, a.exact_refine);
+      fit_seconds += h.fit_seconds;
+      evaluations += h.evaluations;
+    }
+    h.fit_seconds = fit_seconds;
+    h.evaluations = evaluations;
     const auto t0 = std::chrono::steady_clock::now();
     const Eigen::MatrixXd mu = predict_exact_gp(h, X, y, Xs);
     const double pt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<double> P(static_cast<std::size_t>(ds.test.n));
     for (int i = 0; i < ds.test.n; ++i) P[static_cast<std::size_t>(i)] = mu(i, 0) * sd[c] + mean[c];
     char more[96];
-    std::snprintf(more, sizeof more, "(%d NLML evaluations, nlml %.1f, predict %.2f s)",
-                  h.evaluations, h.nlml, pt);
+    std::snprintf(more, sizeof more, "(%d NLML evaluations%s, nlml %.1f, predict %.2f s)",
+                  h.evaluations, h.evaluations == 0 ? " (previous fit)" : "", h.nlml, pt);
     report_baseline(out, ds.name, "exact GP " + std::to_string(n) + " random", score(ds, {0}, P),
                     h.fit_seconds + pt, more);
   }
@@ -319,7 +338,6 @@ int main(int argc, char** argv) {
       run_shape(M, 1, ds, o, r);
       report_stream(out, ds.name, r, "stream");
     }
-    if (!a.exact.empty()) exact_baselines(out, ds, a);
     if (a.joints7) {
       // All 7 joints: one model with R = 7 shared outputs (one partition, one kernel and one set
       // of inducing inputs per expert: 1/7 of the cost of 7 models; the torques are standardised
@@ -355,10 +373,14 @@ int main(int argc, char** argv) {
         o.prequential = false;
         o.name = "sweep-M";
         StreamResult r;
-        run_shape(M, 1, ds, o, r);
+        if (!run_shape(M, 1, ds, o, r)) {
+          std::printf("M = %d not built (OGPOE_SARCOS_SWEEP_SHAPES=OFF)\n", M);
+          continue;
+        }
         report_stream(out, ds.name, r, "sweep_M");
       }
     }
+    if (!a.exact.empty()) exact_baselines(out, ds, a);
   }
   if (ran == 0) {
     std::fprintf(stderr, "ogpoe-sarcos: no data set could be loaded (see the lines above)\n");

@@ -46,6 +46,9 @@ struct StreamOptions {
   bool ell_bound_from_lambda = true;  ///< the paper: l <= 2 lambda
   double log_prior_std = 0.0;
   int max_iterations = -1;  ///< -1: library default
+  /// > 0: start every expert at this lengthscale (sf2 1, sn2 0.01, standardised units) instead of
+  /// the library's automatic start (l = lambda, which is useless for lambda = infinity).
+  double initial_lengthscale = 0.0;
   bool freeze_inducing = false;
   bool prequential = true;
   bool all_fusions = true;
@@ -139,6 +142,12 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.fit.log_prior_std = o.log_prior_std;
   cfg.fit.freeze_inducing = o.freeze_inducing;
   if (o.max_iterations >= 0) cfg.fit.max_iterations = o.max_iterations;
+  if (o.initial_lengthscale > 0.0) {
+    cfg.auto_initial_hyperparameters = false;
+    cfg.initial_hyper.kernel.log_sf2 = 0.0;
+    cfg.initial_hyper.kernel.log_ell.setConstant(std::log(o.initial_lengthscale));
+    cfg.initial_hyper.log_sn2 = std::log(0.01);
+  }
   model->configure(cfg);
 
   auto predict_data = [&](const double* x, ogpoe::FusionRule rule, double* out) {
