@@ -26,7 +26,8 @@ case "$mode" in
   --quick | --long)
     configure_host
     cmake --build "$build" -j2 --target ogpoe_wcet_harness
-    out="$build/results${mode#--quick}"
+    out="$build/results"
+    [ "$mode" = --long ] && out="$build/results-long"
     args=()
     [ "$mode" = --quick ] && args=(--quick)
     "$build/tests/wcet/ogpoe_wcet_harness" "${args[@]}" --out "$out" "$@"
@@ -51,7 +52,8 @@ case "$mode" in
     b=build/wcet-aarch64
     cmake -S . -B "$b" --toolchain cmake/toolchains/aarch64-linux-gnu.cmake \
       -DCMAKE_BUILD_TYPE=Release -DOGPOE_BUILD_BENCHMARKS=OFF \
-      -DOGPOE_EXCLUDE_COMPONENTS="$exclude" >/dev/null
+      -DOGPOE_EXCLUDE_COMPONENTS="$exclude;sarcos;experiments;stream;toy;ctr;integration;lib" \
+      >/dev/null
     cmake --build "$b" -j2 --target ogpoe_wcet_harness ogpoe_wcet_test_memory_bounds
     qemu-aarch64 -L /usr/aarch64-linux-gnu "$b/tests/wcet/ogpoe_wcet_test_memory_bounds"
     qemu-aarch64 -L /usr/aarch64-linux-gnu "$b/tests/wcet/ogpoe_wcet_harness" --smoke \

@@ -13,6 +13,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/utsname.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -139,6 +140,8 @@ pid_t start_neighbour(int cpu, std::size_t bytes, int& release_fd) {
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[1]);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the harness, even if it crashes
+    if (getppid() == 1) _exit(0);
     if (cpu >= 0) pin_to(cpu);
     std::vector<unsigned char> buf(2 * bytes, 1);
     char go = 0;

@@ -3,6 +3,7 @@
 // callgrind_recorded.txt. A change beyond kTolerance fails. Re-record after an intended change
 // with `scripts/wcet.sh --record` (runs this test with OGPOE_WCET_RECORD=1).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -54,7 +55,8 @@ const char* skip_reason() {
 
 // Instructions counted inside `function` over the probe run, or -1.
 double count_instructions(const Case& c, std::string& log) {
-  const std::string base = std::string(testing::TempDir()) + "ogpoe_wcet_cg_" + c.name;
+  const std::string base =
+      std::string(testing::TempDir()) + "ogpoe_wcet_cg_" + std::to_string(getpid()) + "_" + c.name;
   const std::string out = base + ".out", txt = base + ".log";
   const std::string cmd = std::string("valgrind --tool=callgrind --callgrind-out-file=") + out +
                           " --collect-atstart=no '--toggle-collect=" + c.function + "' " +
@@ -66,13 +68,18 @@ double count_instructions(const Case& c, std::string& log) {
   ls << lf.rdbuf();
   log = ls.str();
   if (rc != 0) return -1;
-  std::ifstream f(out);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("totals:", 0) == 0 || line.rfind("summary:", 0) == 0)
-      return std::strtod(line.c_str() + line.find(':') + 1, nullptr);
+  double total = -1;
+  {
+    std::ifstream f(out);
+    std::string line;
+    while (total < 0 && std::getline(f, line)) {
+      if (line.rfind("totals:", 0) == 0 || line.rfind("summary:", 0) == 0)
+        total = std::strtod(line.c_str() + line.find(':') + 1, nullptr);
+    }
   }
-  return -1;
+  std::remove(out.c_str());
+  std::remove(txt.c_str());
+  return total;
 }
 
 std::map<std::string, std::string> read_recorded() {
