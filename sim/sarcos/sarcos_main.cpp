@@ -23,7 +23,7 @@ namespace {
 using namespace sarcos;
 
 struct Args {
-  std::string data_dir, json, sets = "real,gpml", variants = "paper,single,improved";
+  std::string data_dir, json, sets = "real,gpml", variants = "paper,single,lambda3.0";
   int rows = 0;
   int M = 50;
   bool sweep = false, joints7 = true;
@@ -49,7 +49,8 @@ const char* kUsage =
     "             [--exact-refine E] [--seed S] [--json OUT]\n"
     "  DIR (or OGPOE_DATA_DIR) holds sarcos_real/ and sarcos/ (see docs/results/sarcos.md).\n"
     "  variants: paper (M=50, lambda=3.5, radius rule, l <= 2 lambda), single (lambda=inf, K=1),\n"
-    "            improved (see docs), noellcap, prior, sqrule, lambdaX.Y (paper with lambda X.Y)\n";
+    "            coarse (lambda 5, no l cap), noellcap, prior, sqrule,\n"
+    "            lambdaX.Y (the paper's variant with lambda X.Y)\n";
 
 bool parse(int argc, char** argv, Args& a) {
   if (const char* e = std::getenv("OGPOE_DATA_DIR")) a.data_dir = e;
@@ -128,8 +129,8 @@ void print_row(const std::string& set, const std::string& name, const Scores& s,
   std::fflush(stdout);
 }
 
-// Named variants. "paper" is the paper's protocol; the others change one thing each, or
-// (improved) the combination that measured best (docs/results/sarcos.md).
+// Named variants. "paper" is the paper's protocol; the others change one or two things each
+// (docs/results/sarcos.md has what each measured).
 bool variant(const std::string& v, StreamOptions& o, int& M) {
   o = StreamOptions{};
   o.name = v;
@@ -154,7 +155,7 @@ bool variant(const std::string& v, StreamOptions& o, int& M) {
     o.rule = ogpoe::DpMeansRule::SquaredDistance;
     return true;
   }
-  if (v == "improved") {
+  if (v == "coarse") {  // measured worse: K 27, nMSE 0.134 (docs/results/sarcos.md)
     o.ell_bound_from_lambda = false;
     o.lambda = 5.0;
     return true;
@@ -343,7 +344,7 @@ int main(int argc, char** argv) {
       // of inducing inputs per expert: 1/7 of the cost of 7 models; the torques are standardised
       // per joint so one signal variance fits them all).
       linear_baseline(out, ds, {0, 1, 2, 3, 4, 5, 6});
-      for (const char* v : {"paper", "improved"}) {
+      for (const char* v : {"paper"}) {
         StreamOptions o;
         int M = 50;
         variant(v, o, M);

@@ -1,0 +1,62 @@
+// CI-sized SARCOS regression (issue 6): the paper's protocol on the first 3,000 rows of the real
+// SARCOS stream (30 batches of 100 after the first), scored on the first 1,200 test rows (the
+// same stretch of trajectory: test row 2j equals training row 5j). Bounds are the values measured
+// on this machine (docs/results/sarcos.md) plus a margin, so accuracy cannot regress silently.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "sarcos_run.hpp"
+
+namespace {
+
+constexpr int kRows = 3000;
+
+std::string data_dir() {
+  if (const char* e = std::getenv("OGPOE_DATA_DIR"); e != nullptr && *e != '\0') return e;
+  if (std::string(OGPOE_SARCOS_DATA_DIR).size() > 0) return OGPOE_SARCOS_DATA_DIR;
+  return "/work/shared/data";
+}
+
+bool load(sarcos::DataSet& ds) {
+  std::string err;
+  if (!sarcos::load_data_set(data_dir(), "real", ds, err)) {
+    std::printf("skipping: %s\n", err.c_str());
+    return false;
+  }
+  sarcos::truncate_train(ds, kRows);
+  return true;
+}
+
+TEST(SarcosRegression, DataSetIsTheRealSarcos) {
+  sarcos::DataSet ds;
+  std::string err;
+  if (!sarcos::load_data_set(data_dir(), "real", ds, err)) GTEST_SKIP() << err;
+  EXPECT_EQ(ds.train.n, 13922);
+  EXPECT_EQ(ds.test.n, 5569);
+  // README: the 2785 even test rows are training rows; the other 2784 are held out.
+  EXPECT_EQ(ds.n_held_out, 2784);
+  EXPECT_EQ(ds.held_out[0], 0);
+  EXPECT_EQ(ds.held_out[1], 1);
+}
+
+TEST(SarcosRegression, PaperProtocolFirst3000Rows) {
+  sarcos::DataSet ds;
+  if (!load(ds)) GTEST_SKIP() << "real SARCOS data not found (set OGPOE_DATA_DIR)";
+  sarcos::StreamOptions o;  // the paper: M = 50, lambda = 3.5, batches of 100, gPoE
+  o.prequential = true;
+  const sarcos::StreamResult r = sarcos::run_stream<50, 1>(ds, o);
+  const auto& gpoe = r.fusion_scores[0].second;
+  std::printf("K %d, nMSE %.5f (held-out %.5f), prequential nMSE %.5f, train %.1f s\n", r.K,
+              gpoe.nmse_all[0], gpoe.nmse_held[0], r.preq_nmse[0], r.train_seconds);
+  EXPECT_EQ(r.fusion_scores[0].first, "gpoe");
+  EXPECT_EQ(r.capacity_hits, 0);
+  EXPECT_GE(r.K, OGPOE_SARCOS_K_MIN);
+  EXPECT_LE(r.K, OGPOE_SARCOS_K_MAX);
+  EXPECT_LT(gpoe.nmse_held[0], OGPOE_SARCOS_NMSE_HELD_BOUND);
+  EXPECT_LT(r.preq_nmse[0], OGPOE_SARCOS_PREQ_NMSE_BOUND);
+}
+
+}  // namespace
