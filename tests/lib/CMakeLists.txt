@@ -1,6 +1,6 @@
 ogpoe_add_gtest_dir(lib LIBS ogpoe_toy)
-# Toy regression bound: measured median (docs/results/toy.md) plus margin.
-target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.059)
+# Toy regression bound: measured median of seeds 0-9 is 0.0399 (docs/results/toy.md), plus margin.
+target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.050)
 
 # The no-heap symbol check must pass on lib/ and must reject an archive that uses the heap.
 add_library(ogpoe_fixture_uses_heap STATIC fixtures/uses_heap.cpp)

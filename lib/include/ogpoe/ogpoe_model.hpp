@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
@@ -64,21 +65,23 @@ class OgpoeModel {
   using Input = Eigen::Matrix<double, D, 1>;
   using Prediction = FusedPrediction<R>;
 
-  /// Everything a real-time reader needs to predict: trivially copyable, fixed size.
+  /// Everything a real-time reader needs to predict: trivially copyable (plain arrays), fixed
+  /// size, so the runtime can hand it between threads as bytes.
   struct Snapshot {
-    int count = 0;
-    long version = 0;
-    FusionRule fusion = FusionRule::GPoE;
-    double lambda = 1.0;
-    Input offset = Input::Zero();
-    Input inv_scale = Input::Ones();
+    int count;
+    long version;
+    FusionRule fusion;
+    double lambda;
+    double offset[static_cast<std::size_t>(D)];
+    double inv_scale[static_cast<std::size_t>(D)];
     MeanFunction<D, R> mean_function;
-    Eigen::Matrix<double, D, K> means = Eigen::Matrix<double, D, K>::Zero();
-    GpPredictor<D, M, R> experts[K];
+    double means[static_cast<std::size_t>(D * K)];
+    GpPredictor<D, M, R> experts[static_cast<std::size_t>(K)];
 
     Prediction predict_fused(const double* x, FusionRule rule) const noexcept {
-      return fused_predict(experts, means, count, rule, lambda, offset, inv_scale, mean_function,
-                           x);
+      return fused_predict(experts, Eigen::Map<const Eigen::Matrix<double, D, K>>(means), count,
+                           rule, lambda, Eigen::Map<const Input>(offset),
+                           Eigen::Map<const Input>(inv_scale), mean_function, x);
     }
     /// The runtime's Learner interface: R means and R predictive variances (latent + noise).
     bool predict(const double* x, double* mean, double* variance) const noexcept {
@@ -92,7 +95,10 @@ class OgpoeModel {
     }
   };
 
-  OgpoeModel() noexcept { configure(Config{}); }
+  OgpoeModel() noexcept {
+    static_assert(std::is_trivially_copyable_v<Snapshot>, "the snapshot is handed over as bytes");
+    configure(Config{});
+  }
 
   /// Sets the configuration; only before the first batch (InvalidArgument afterwards or when a
   /// value is out of range).
@@ -167,10 +173,10 @@ class OgpoeModel {
     s.version = batches_;
     s.fusion = cfg_.fusion;
     s.lambda = cfg_.lambda;
-    s.offset = cfg_.input_offset;
-    s.inv_scale = inv_scale_;
+    Eigen::Map<Input>{s.offset} = cfg_.input_offset;
+    Eigen::Map<Input>{s.inv_scale} = inv_scale_;
     s.mean_function = cfg_.mean_function;
-    s.means = dp_.means();
+    Eigen::Map<Eigen::Matrix<double, D, K>>{s.means} = dp_.means();
     for (int k = 0; k < dp_.count(); ++k) s.experts[k] = predictors_[k];
   }
 
@@ -347,18 +353,18 @@ class OgpoeModel {
   }
   void add_mean(const double* x, Eigen::Matrix<double, R, 1>& mean) const noexcept {
     if (!cfg_.mean_function.active()) return;
-    double m[R];
+    double m[static_cast<std::size_t>(R)];
     cfg_.mean_function.evaluate(x, m);
     for (int r = 0; r < R; ++r) mean(r) += m[r];
   }
 
-  static Prediction fused_predict(const GpPredictor<D, M, R>* predictors,
-                                  const Eigen::Matrix<double, D, K>& means, int count,
-                                  FusionRule rule, double lambda, const Input& offset,
-                                  const Input& inv_scale, const MeanFunction<D, R>& mean_fn,
+  template <class TMeans, class TOffset, class TScale>
+  static Prediction fused_predict(const GpPredictor<D, M, R>* predictors, const TMeans& means,
+                                  int count, FusionRule rule, double lambda, const TOffset& offset,
+                                  const TScale& inv_scale, const MeanFunction<D, R>& mean_fn,
                                   const double* x) noexcept {
     const Input xs = (Eigen::Map<const Input>(x) - offset).cwiseProduct(inv_scale);
-    ExpertOpinion<R> ops[K];
+    ExpertOpinion<R> ops[static_cast<std::size_t>(K)];
     for (int k = 0; k < count; ++k) {
       const GpPrediction<R> p = predictors[k].predict(xs);
       ops[k].mean = p.mean;
@@ -369,7 +375,7 @@ class OgpoeModel {
     }
     Prediction out = fuse(ops, count, rule, lambda);
     if (mean_fn.active()) {
-      double m[R];
+      double m[static_cast<std::size_t>(R)];
       mean_fn.evaluate(x, m);
       for (int r = 0; r < R; ++r) out.mean(r) += m[r];
     }
@@ -380,7 +386,7 @@ class OgpoeModel {
   void scale_batch(const double* X, const double* Y, int n) noexcept {
     for (int i = 0; i < n; ++i) {
       Xs_.col(i) = scale_input(X + i * D);
-      double m[R] = {};
+      double m[static_cast<std::size_t>(R)] = {};
       cfg_.mean_function.evaluate(X + i * D, m);
       for (int r = 0; r < R; ++r) Ys_(r, i) = Y[i * R + r] - m[r];
     }
@@ -506,12 +512,12 @@ class OgpoeModel {
   ExpertFitOptions fit_;
   Input inv_scale_ = Input::Ones();
   DpMeans<D, K> dp_;
-  Expert experts_[K];
-  GpPredictor<D, M, R> predictors_[K];
+  Expert experts_[static_cast<std::size_t>(K)];
+  GpPredictor<D, M, R> predictors_[static_cast<std::size_t>(K)];
   ExpertTrainer<D, M, R, MaxBatch> trainer_;
   Eigen::Matrix<double, D, MaxBatch> Xs_, Xb_;
   Eigen::Matrix<double, R, MaxBatch> Ys_, Yb_;
-  int assign_[MaxBatch] = {};
+  int assign_[static_cast<std::size_t>(MaxBatch)] = {};
   Eigen::Matrix<double, D, M> initial_Z_ = Eigen::Matrix<double, D, M>::Zero();
   bool has_initial_Z_ = false;
   long capacity_hits_ = 0;

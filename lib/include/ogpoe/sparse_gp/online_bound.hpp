@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstddef>
 
 #include "ogpoe/cholesky.hpp"
 #include "ogpoe/se_ard_kernel.hpp"
@@ -64,7 +65,7 @@ class OnlineBound {
   /// Subtracts a prior mean m(x) from the stored targets (hybrid mode).
   void subtract_mean(const MeanFunction<D, R>& mean) noexcept {
     if (!mean.active()) return;
-    double m[R];
+    double m[static_cast<std::size_t>(R)];
     for (int i = 0; i < n_; ++i) {
       mean.evaluate(X_.col(i).data(), m);
       for (int r = 0; r < R; ++r) Yt_(i, r) -= m[r];

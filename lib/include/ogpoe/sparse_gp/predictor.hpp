@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstddef>
 
 #include "ogpoe/sparse_gp/types.hpp"
 
@@ -12,14 +13,10 @@ namespace ogpoe {
 namespace detail {
 
 /// mean = alpha' k(Z, x), V = sf2 - k' Cvar k, with Z stored pre-scaled by 1/l (P1-P3).
-template <int D, int M, int R, class DX>
-GpPrediction<R> predict_from_cache(double log_sf2, double log_sn2,
-                                   const Eigen::Matrix<double, D, 1>& inverse_lengthscale,
-                                   const Eigen::Matrix<double, D, M>& Z_scaled,
-                                   const Eigen::Matrix<double, M, 1>& Z_scaled_sq,
-                                   const Eigen::Matrix<double, M, R>& alpha,
-                                   const Eigen::Matrix<double, M, M>& Cvar,
-                                   const Eigen::MatrixBase<DX>& x) noexcept {
+template <int D, int M, int R, class TL, class TZ, class TZ2, class TA, class TC, class DX>
+GpPrediction<R> predict_from_cache(double log_sf2, double log_sn2, const TL& inverse_lengthscale,
+                                   const TZ& Z_scaled, const TZ2& Z_scaled_sq, const TA& alpha,
+                                   const TC& Cvar, const Eigen::MatrixBase<DX>& x) noexcept {
   GpPrediction<R> out;
   const double sf2 = std::exp(log_sf2);
   out.prior_variance = sf2;
@@ -39,16 +36,18 @@ GpPrediction<R> predict_from_cache(double log_sf2, double log_sn2,
 
 }  // namespace detail
 
+/// Plain arrays (column-major, viewed through Eigen::Map): trivially copyable, so a snapshot of
+/// many predictors can be handed between threads and processes as bytes.
 template <int D, int M, int R>
 struct GpPredictor {
-  double log_sf2 = 0.0;
-  double log_sn2 = 0.0;
-  bool has_posterior = false;
-  Eigen::Matrix<double, D, 1> inverse_lengthscale = Eigen::Matrix<double, D, 1>::Ones();
-  Eigen::Matrix<double, D, M> Z_scaled = Eigen::Matrix<double, D, M>::Zero();
-  Eigen::Matrix<double, M, 1> Z_scaled_sq = Eigen::Matrix<double, M, 1>::Zero();
-  Eigen::Matrix<double, M, R> alpha = Eigen::Matrix<double, M, R>::Zero();
-  Eigen::Matrix<double, M, M> Cvar = Eigen::Matrix<double, M, M>::Zero();
+  double log_sf2;
+  double log_sn2;
+  bool has_posterior;
+  double inverse_lengthscale[static_cast<std::size_t>(D)];
+  double Z_scaled[static_cast<std::size_t>(D * M)];
+  double Z_scaled_sq[static_cast<std::size_t>(M)];
+  double alpha[static_cast<std::size_t>(M * R)];
+  double Cvar[static_cast<std::size_t>(M * M)];
 
   /// Latent prediction at a (scaled) input; without a posterior, the prior.
   template <class DX>
@@ -59,8 +58,12 @@ struct GpPredictor {
       prior.noise_variance = std::exp(log_sn2);
       return prior;
     }
-    return detail::predict_from_cache<D, M, R>(log_sf2, log_sn2, inverse_lengthscale, Z_scaled,
-                                               Z_scaled_sq, alpha, Cvar, x);
+    return detail::predict_from_cache<D, M, R>(
+        log_sf2, log_sn2, Eigen::Map<const Eigen::Matrix<double, D, 1>>(inverse_lengthscale),
+        Eigen::Map<const Eigen::Matrix<double, D, M>>(Z_scaled),
+        Eigen::Map<const Eigen::Matrix<double, M, 1>>(Z_scaled_sq),
+        Eigen::Map<const Eigen::Matrix<double, M, R>>(alpha),
+        Eigen::Map<const Eigen::Matrix<double, M, M>>(Cvar), x);
   }
 
   /// Copies the cache of an expert (SparseGpExpert<D, M, R>).
@@ -69,11 +72,11 @@ struct GpPredictor {
     log_sf2 = e.hyper.kernel.log_sf2;
     log_sn2 = e.hyper.log_sn2;
     has_posterior = e.has_posterior;
-    inverse_lengthscale = e.inverse_lengthscale;
-    Z_scaled = e.Z_scaled;
-    Z_scaled_sq = e.Z_scaled_sq;
-    alpha = e.alpha;
-    Cvar = e.Cvar;
+    Eigen::Map<Eigen::Matrix<double, D, 1>>{inverse_lengthscale} = e.inverse_lengthscale;
+    Eigen::Map<Eigen::Matrix<double, D, M>>{Z_scaled} = e.Z_scaled;
+    Eigen::Map<Eigen::Matrix<double, M, 1>>{Z_scaled_sq} = e.Z_scaled_sq;
+    Eigen::Map<Eigen::Matrix<double, M, R>>{alpha} = e.alpha;
+    Eigen::Map<Eigen::Matrix<double, M, M>>{Cvar} = e.Cvar;
   }
 };
 

@@ -1,0 +1,111 @@
+// Runs the ogpoe-stream executable on files written by the test and checks its output.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "ogpoe/toy/sinc.hpp"
+
+namespace {
+
+struct Run {
+  int status;
+  std::string out, err_tail;
+};
+
+Run run(const std::string& args) {
+  const std::string err_file = testing::TempDir() + "stream_err.txt";
+  const std::string cmd = std::string(OGPOE_STREAM_EXE) + " " + args + " 2>" + err_file;
+  Run r{};
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) r.out += buf.data();
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream e(err_file);
+  std::string line;
+  while (std::getline(e, line)) r.err_tail = line;
+  return r;
+}
+
+std::string write_toy(const std::string& name, bool train) {
+  const std::string path = testing::TempDir() + name;
+  std::ofstream f(path);
+  const ogpoe::toy::SincStream s(0);
+  if (train) {
+    for (int i = 0; i < ogpoe::toy::SincStream::kTrain; ++i)
+      f << s.x[static_cast<std::size_t>(i)] << "," << s.y[static_cast<std::size_t>(i)] << "\n";
+  } else {
+    for (int i = 0; i < ogpoe::toy::SincStream::kTest; i += 5)
+      f << s.x_test[static_cast<std::size_t>(i)] << "," << s.y_test[static_cast<std::size_t>(i)]
+        << "\n";
+  }
+  return path;
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const auto pos = json.find("\"" + key + "\":");
+  if (pos == std::string::npos) return -1e300;
+  std::size_t start = pos + key.size() + 3;
+  if (json[start] == '[') ++start;
+  return std::stod(json.substr(start));
+}
+
+TEST(StreamCli, LearnsTheToyAndPrintsOneJsonLine) {
+  const std::string train = write_toy("toy_train.csv", true),
+                    test = write_toy("toy_test.csv", false);
+  const std::string pred = testing::TempDir() + "toy_pred.csv";
+  const Run r = run("--train " + train + " --test " + test +
+                    " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --standardize --prequential"
+                    " --predictions " +
+                    pred + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.err_tail;
+  const std::string last = r.out.substr(r.out.rfind('{'));
+  EXPECT_LT(json_number(last, "rmse"), 0.08) << last;
+  EXPECT_GE(json_number(last, "experts"), 3) << last;
+  EXPECT_EQ(json_number(last, "samples"), 500) << last;
+  EXPECT_EQ(json_number(last, "rejected"), 0) << last;
+  for (const char* key : {"nmse", "mae", "nlpd", "capacity_hits", "train_seconds", "update_ms",
+                          "predict_us", "free_energy", "prequential_rmse"})
+    EXPECT_NE(last.find(std::string("\"") + key + "\""), std::string::npos) << key;
+  std::ifstream p(pred);
+  int rows = 0;
+  std::string line;
+  while (std::getline(p, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 1) << "mean,variance per row";
+  }
+  EXPECT_EQ(rows, 200);
+}
+
+TEST(StreamCli, BadInputsExitWithOneClearLine) {
+  const std::string test = write_toy("toy_test2.csv", false);
+  const std::string ragged = testing::TempDir() + "ragged.csv";
+  std::ofstream(ragged) << "1,2\n3,4\n5\n";
+  const std::string text = testing::TempDir() + "text.csv";
+  std::ofstream(text) << "1,2\n3,abc\n";
+  const std::string base = " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 2 --test " + test;
+  Run r = run("--train /nonexistent.csv" + base);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err_tail.find("cannot open"), std::string::npos) << r.err_tail;
+  r = run("--train " + ragged + base);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err_tail.find(":3: ragged row"), std::string::npos) << r.err_tail;
+  r = run("--train " + text + base);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err_tail.find(":2: non-numeric field"), std::string::npos) << r.err_tail;
+  r = run("--train " + test + " --test " + test + " --dim 1 --M 13 --lambda 0.5 --batch 20");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err_tail.find("not built in"), std::string::npos) << r.err_tail;
+  EXPECT_NE(r.err_tail.find("1x10x1"), std::string::npos) << "names the supported shapes";
+  r = run("--train " + test + " --test " + test +
+          " --dim 1 --M 10 --lambda 0.5 --batch 20 --bogus");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err_tail.find("unknown option"), std::string::npos) << r.err_tail;
+}
+
+}  // namespace
