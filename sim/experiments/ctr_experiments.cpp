@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 
 #include "ogpoe/ctr/cosserat.hpp"
@@ -19,6 +20,13 @@ namespace {
 // K = 64 experts, batches of up to 100 samples (the 50 initial samples go in one batch).
 using Model = OgpoeModel<6, 25, 3, 64, 100>;
 using Clock = std::chrono::steady_clock;
+
+// Thread CPU time: the machine is shared, so wall time includes waiting for a core.
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
+}
 
 double elapsed_us(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
@@ -124,8 +132,12 @@ class Bench {
     const Vec3 y_true = 1e3 * truth.position_m;
 
     t0 = Clock::now();
+    const double c0 = thread_cpu_us();
     if (learned_->add_batch(q.data(), y.data(), 1) != Status::Ok) ++result_.failed_updates;
+    const double tc = thread_cpu_us() - c0;
     const double tu = elapsed_us(t0);
+    t_update_cpu_us_ += tc;
+    max_update_cpu_us_ = std::max(max_update_cpu_us_, tc);
     t_update_us_ += tu;
     max_update_us_ = std::max(max_update_us_, tu);
     t0 = Clock::now();
@@ -153,6 +165,8 @@ class Bench {
     Timing& t = result_.timing;
     t.update_mean_ms = 1e-3 * t_update_us_ / n;
     t.update_max_ms = 1e-3 * max_update_us_;
+    t.update_cpu_mean_ms = 1e-3 * t_update_cpu_us_ / n;
+    t.update_cpu_max_ms = 1e-3 * max_update_cpu_us_;
     t.hybrid_update_mean_ms = 1e-3 * t_hybrid_update_us_ / n;
     t.predict_mean_us = t_predict_us_ / n;
     t.predict_max_us = max_predict_us_;
@@ -173,6 +187,7 @@ class Bench {
   Vec3 prior_mean_mm_ = Vec3::Zero();
   Result result_;
   std::uint64_t t_us_ = 0;
+  double t_update_cpu_us_ = 0, max_update_cpu_us_ = 0;
   double t_update_us_ = 0, max_update_us_ = 0, t_hybrid_update_us_ = 0;
   double t_predict_us_ = 0, max_predict_us_ = 0, t_hybrid_predict_us_ = 0, t_analytical_us_ = 0;
 };
@@ -201,15 +216,18 @@ ErrorStats pass_stats(const Result& r, int model, int pass, bool against_true) {
   return error_stats(v);
 }
 
-int recovery_steps(const Result& r, int model, int from, double threshold_mm, int hold) {
+int recovery_steps(const Result& r, int model, int from, double threshold_mm, int hold, int until) {
   if (from < 0) return -1;
   const int n = static_cast<int>(r.steps.size());
   bool exceeded = false;
   int run = 0;
   for (int k = from; k < n; ++k) {
     const bool below = r.steps[static_cast<std::size_t>(k)].error_true_mm[model] < threshold_mm;
-    if (!below) exceeded = true;
-    if (!exceeded) continue;
+    if (!below && (until < 0 || k < until)) exceeded = true;
+    if (!exceeded) {
+      if (until >= 0 && k >= until) return 0;
+      continue;
+    }
     run = below ? run + 1 : 0;
     if (run >= hold) return k - hold + 1 - from;
   }

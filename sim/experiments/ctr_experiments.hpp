@@ -18,7 +18,7 @@ inline constexpr int kModels = 3;  // analytical, learned, hybrid
 inline constexpr const char* kModelNames[kModels] = {"analytical", "learned", "hybrid"};
 
 struct ExperimentOptions {
-  double lambda = 3.75;           ///< DP-means radius in scaled joint units (the paper)
+  double lambda = 3.75;  ///< DP-means radius in scaled joint units (the paper)
   // Fixed input scaling (q - q0) / scale: translations in units of 5 mm, rotations in rad, so the
   // ~30 mm translation ranges and the 2 pi rotation ranges both span ~6 units and lambda = 3.75
   // gives a handful of experts over the workspace (docs/results/ctr.md compares other scalings).
@@ -56,6 +56,7 @@ struct ErrorStats {
 ErrorStats error_stats(const std::vector<double>& v);
 
 struct Timing {
+  double update_cpu_mean_ms = 0, update_cpu_max_ms = 0;  ///< thread CPU time of the same
   double update_mean_ms = 0, update_max_ms = 0;    ///< add_batch of one sample (learned model)
   double hybrid_update_mean_ms = 0;                ///< includes the Cosserat mean per sample
   double predict_mean_us = 0, predict_max_us = 0;  ///< learned model prediction
@@ -79,8 +80,10 @@ ErrorStats pass_stats(const Result& r, int model, int pass, bool against_true);
 /// Recovery after an event at step `from`: once the model's error vs the true tip has exceeded
 /// `threshold_mm` (at or after `from`), the steps from `from` until it has stayed below the
 /// threshold for `hold` consecutive steps (counted to the first of them). 0 if the error never
-/// exceeds the threshold after the event, -1 if it never recovers.
-int recovery_steps(const Result& r, int model, int from, double threshold_mm, int hold = 5);
+/// exceeds the threshold after the event, -1 if it never recovers. With until >= 0, only an
+/// exceedance before step `until` counts (the event's own disturbance, not a later one).
+int recovery_steps(const Result& r, int model, int from, double threshold_mm, int hold = 5,
+                   int until = -1);
 
 /// Writes the per-step CSV read by plot_ctr.py.
 bool write_csv(const Result& r, const std::string& path);

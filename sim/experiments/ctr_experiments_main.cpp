@@ -28,6 +28,8 @@ void print_timing(const Result& r) {
       "%.1f us\n",
       t.predict_mean_us, 1e6 / t.predict_mean_us, t.predict_max_us, t.hybrid_predict_mean_us,
       t.analytical_predict_mean_us);
+  std::printf("  update (1 sample), thread CPU time: learned %.3f ms mean, %.3f ms max\n",
+              t.update_cpu_mean_ms, t.update_cpu_max_ms);
   std::printf("  failed solves %d, failed updates %d\n", r.failed_solves, r.failed_updates);
 }
 
@@ -110,12 +112,16 @@ int main(int argc, char** argv) {
   std::printf("  contact at %d steps (pass-1 steps %d..%d)\n", contacts, contact_on,
               contact_off - 1);
   constexpr double kThreshold = 1.5;
+  // Each event's disturbance must start before the next event (contact -> leaving -> end of
+  // pass 1; removal -> end of the former contact region).
+  const int pass_len = 3 * o.triangle_points_per_edge;
   for (int m = 1; m < kModels; ++m) {
     std::printf(
-        "  %-8s recovery to < %.1f mm (5 steps): after contact %d, after leaving %d, after removal "
-        "%d steps\n",
-        kModelNames[m], kThreshold, recovery_steps(dl, m, contact_on, kThreshold),
-        recovery_steps(dl, m, contact_off, kThreshold), recovery_steps(dl, m, removed, kThreshold));
+        "  %-8s recovery to < %.1f mm (5 steps): after contact %d, after leaving %d, after "
+        "removal %d steps\n",
+        kModelNames[m], kThreshold, recovery_steps(dl, m, contact_on, kThreshold, 5, contact_off),
+        recovery_steps(dl, m, contact_off, kThreshold, 5, pass_len),
+        recovery_steps(dl, m, removed, kThreshold, 5, contact_off + pass_len));
   }
   print_timing(dl);
   std::printf("\ntotal %.1f s\n",
