@@ -397,7 +397,9 @@ class OgpoeModel {
       e.hyper = cfg_.initial_hyper;
       return;
     }
-    // sf2: the batch's target variance; l = lambda (a cluster radius); sn2 = sf2 / 100.
+    // sf2: the batch's target variance; l = lambda (a cluster radius), at most 2 sqrt(D) (a few
+    // typical distances between standardised inputs: a huge lambda, i.e. one expert, must not
+    // start from a constant function); sn2 = sf2 / 100.
     const Eigen::Matrix<double, R, 1> mu = Ys_.leftCols(n).rowwise().mean();
     double var = 0.0;
     for (int i = 0; i < n; ++i) var += (Ys_.col(i) - mu).squaredNorm();
@@ -405,8 +407,8 @@ class OgpoeModel {
     const double sf2 =
         std::fmin(std::fmax(var, fit_.signal_variance_lower), fit_.signal_variance_upper);
     e.hyper.kernel.log_sf2 = std::log(sf2);
-    const double ell =
-        std::fmin(std::fmax(cfg_.lambda, fit_.lengthscale_lower), fit_.lengthscale_upper);
+    const double radius = std::fmin(cfg_.lambda, 2.0 * std::sqrt(static_cast<double>(D)));
+    const double ell = std::fmin(std::fmax(radius, fit_.lengthscale_lower), fit_.lengthscale_upper);
     e.hyper.kernel.log_ell.setConstant(std::log(ell));
     const double sn2 =
         std::fmin(std::fmax(0.01 * sf2, fit_.noise_variance_lower), fit_.noise_variance_upper);
