@@ -12,15 +12,15 @@
 
 namespace {
 
-struct Run {
+struct ToolRun {
   int status;
   std::string out, err_tail;
 };
 
-Run run(const std::string& args) {
+ToolRun run(const std::string& args) {
   const std::string err_file = testing::TempDir() + "stream_err.txt";
   const std::string cmd = std::string(OGPOE_STREAM_EXE) + " " + args + " 2>" + err_file;
-  Run r{};
+  ToolRun r{};
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
   while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) r.out += buf.data();
@@ -59,10 +59,11 @@ TEST(StreamCli, LearnsTheToyAndPrintsOneJsonLine) {
   const std::string train = write_toy("toy_train.csv", true),
                     test = write_toy("toy_test.csv", false);
   const std::string pred = testing::TempDir() + "toy_pred.csv";
-  const Run r = run("--train " + train + " --test " + test +
-                    " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --standardize --prequential"
-                    " --predictions " +
-                    pred + " --quiet");
+  const ToolRun r =
+      run("--train " + train + " --test " + test +
+          " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --standardize --prequential"
+          " --predictions " +
+          pred + " --quiet");
   ASSERT_EQ(r.status, 0) << r.err_tail;
   const std::string last = r.out.substr(r.out.rfind('{'));
   EXPECT_LT(json_number(last, "rmse"), 0.08) << last;
@@ -89,7 +90,7 @@ TEST(StreamCli, BadInputsExitWithOneClearLine) {
   const std::string text = testing::TempDir() + "text.csv";
   std::ofstream(text) << "1,2\n3,abc\n";
   const std::string base = " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 2 --test " + test;
-  Run r = run("--train /nonexistent.csv" + base);
+  ToolRun r = run("--train /nonexistent.csv" + base);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err_tail.find("cannot open"), std::string::npos) << r.err_tail;
   r = run("--train " + ragged + base);
