@@ -65,7 +65,12 @@ TEST(StreamCli, LearnsTheToyAndPrintsOneJsonLine) {
           " --predictions " +
           pred + " --quiet");
   ASSERT_EQ(r.status, 0) << r.err_tail;
-  const std::string last = r.out.substr(r.out.rfind('{'));
+  // The JSON object is the last line of stdout.
+  std::string out = r.out;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  const std::string last =
+      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  ASSERT_EQ(last.front(), '{') << last;
   EXPECT_LT(json_number(last, "rmse"), 0.08) << last;
   EXPECT_GE(json_number(last, "experts"), 3) << last;
   EXPECT_EQ(json_number(last, "samples"), 500) << last;
