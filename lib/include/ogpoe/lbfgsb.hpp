@@ -244,6 +244,7 @@ class Lbfgsb {
             x = z_;
           else
             x = stp * d_ + x_prev_;
+          if (constrained_) clamp_into_box(x, lower, upper, nbd_);
           f = objective(static_cast<const Vector&>(x), g_);
           ++nfev;
           ++trials;

@@ -49,4 +49,17 @@ double projected_gradient_norm(const Eigen::Matrix<double, N, 1>& x,
   return norm;
 }
 
+/// Clamps x into the box in place. The reference code never projects a trial point because in
+/// exact arithmetic x + stp d stays feasible for stp <= stpmax; with rounding (and fused
+/// multiply-add, which aarch64 compilers contract by default) it can land one ulp outside.
+template <int N>
+void clamp_into_box(Eigen::Matrix<double, N, 1>& x, const Eigen::Matrix<double, N, 1>& lower,
+                    const Eigen::Matrix<double, N, 1>& upper,
+                    const Eigen::Matrix<int, N, 1>& nbd) noexcept {
+  for (int i = 0; i < N; ++i) {
+    if (has_lower(nbd(i)) && x(i) < lower(i)) x(i) = lower(i);
+    if (has_upper(nbd(i)) && x(i) > upper(i)) x(i) = upper(i);
+  }
+}
+
 }  // namespace ogpoe::lbfgsb_detail
