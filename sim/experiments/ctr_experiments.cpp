@@ -4,21 +4,20 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <memory>
 
+#include "ctr_models.hpp"
+#include "data_mean.hpp"
 #include "ogpoe/ctr/cosserat.hpp"
 #include "ogpoe/ctr/em_sensor.hpp"
 #include "ogpoe/ctr/trajectory.hpp"
 #include "ogpoe/ctr/true_robot.hpp"
-#include "ogpoe/ogpoe_model.hpp"
 
 namespace ogpoe::ctr::experiments {
 namespace {
 
-// The model shape of the brief: D = 6 joints, M = 25 inducing points, R = 3 shared outputs,
-// K = 64 experts, batches of up to 100 samples (the 50 initial samples go in one batch).
-using Model = OgpoeModel<6, 25, 3, 64, 100>;
 using Clock = std::chrono::steady_clock;
 
 // Thread CPU time: the machine is shared, so wall time includes waiting for a core.
@@ -32,37 +31,6 @@ double elapsed_us(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }
 
-// Hybrid mode: m(q) = Cosserat tip in mm. The solver keeps a warm start, hence the mutable
-// context behind the const pointer the MeanFunction interface passes.
-struct CosseratMean {
-  CosseratModel* model;
-  int* failures;
-};
-// Learned mode: a constant prior mean, the average of the initial measurements (no physics; it
-// only keeps a new expert far from its data from predicting a tip at the origin).
-void constant_mean(const double*, double* out, const void* context) {
-  const auto* c = static_cast<const Vec3*>(context);
-  for (int r = 0; r < 3; ++r) out[r] = (*c)(r);
-}
-void cosserat_mean(const double* x, double* out, const void* context) {
-  const auto* c = static_cast<const CosseratMean*>(context);
-  TipState tip;
-  const JointVector q = Eigen::Map<const JointVector>(x);
-  if (c->model->solve(q, tip) != Status::Ok) ++*c->failures;
-  for (int r = 0; r < 3; ++r) out[r] = 1e3 * tip.position_m(r);
-}
-
-Model::Config model_config(const ExperimentOptions& o, const JointVector& offset) {
-  Model::Config c;
-  c.lambda = o.lambda;
-  c.input_offset = offset;
-  for (int j = 0; j < 3; ++j) {
-    c.input_scale(j) = o.beta_scale_m;
-    c.input_scale(j + 3) = o.alpha_scale_rad;
-  }
-  return c;
-}
-
 // Shared driver: the models, the robot and the tracker, one step at a time.
 class Bench {
  public:
@@ -73,10 +41,11 @@ class Bench {
         hybrid_solver_(design_),
         learned_(std::make_unique<Model>()),
         hybrid_(std::make_unique<Model>()) {
-    mean_ctx_ = CosseratMean{&hybrid_solver_, &result_.failed_solves};
+    mean_ctx_.model = &hybrid_solver_;
     learned_config_ = model_config(o, offset);
+    learned_mean_ = o.learned_mean;
     Model::Config hc = model_config(o, offset);
-    hc.mean_function.fn = &cosserat_mean;
+    hc.mean_function.fn = &CosseratMean::evaluate;
     hc.mean_function.context = &mean_ctx_;
     hybrid_->configure(hc);
   }
@@ -99,9 +68,16 @@ class Bench {
       for (int j = 0; j < 6; ++j) X[static_cast<std::size_t>(6 * i + j)] = q[i](j);
       for (int r = 0; r < 3; ++r) Y[static_cast<std::size_t>(3 * i + r)] = y(r);
     }
-    prior_mean_mm_ = Eigen::Map<const Eigen::Matrix3Xd>(Y.data(), 3, n).rowwise().mean();
-    learned_config_.mean_function.fn = &constant_mean;
-    learned_config_.mean_function.context = &prior_mean_mm_;
+    // The prior mean is fitted on the initial batch and then frozen: the experts learn
+    // y - m(q), so a later change of m would shift every prediction by the change, also where
+    // the experts have data (measured: refreshing a linear fit every 50 samples, 21 mm error).
+    fitter_ = std::make_unique<MeanFitter>(learned_mean_, learned_config_.input_offset.data(),
+                                           learned_config_.input_scale.data());
+    fitter_->add(X.data(), Y.data(), n);
+    fitter_->refit();
+    mean_params_ = fitter_->params();
+    learned_config_.mean_function.fn = &MeanParams::evaluate;
+    learned_config_.mean_function.context = &mean_params_;
     learned_->configure(learned_config_);
     if (learned_->add_batch(X.data(), Y.data(), n) != Status::Ok) ++result_.failed_updates;
     if (hybrid_->add_batch(X.data(), Y.data(), n) != Status::Ok) ++result_.failed_updates;
@@ -161,6 +137,17 @@ class Bench {
   }
 
   Result finish() {
+    result_.failed_solves += static_cast<int>(mean_ctx_.failures);
+    if (std::getenv("OGPOE_CTR_DIAG") != nullptr) {  // the experts' hyperparameters
+      for (const Model* m : {learned_.get(), hybrid_.get()})
+        for (int k = 0; k < m->experts(); ++k) {
+          const auto& h = m->expert(k).hyper;
+          std::printf("expert %d: sf2 %.3g sn2 %.3g n %ld ell", k, std::exp(h.kernel.log_sf2),
+                      std::exp(h.log_sn2), m->expert(k).samples_seen);
+          for (int d = 0; d < 6; ++d) std::printf(" %.3g", std::exp(h.kernel.log_ell(d)));
+          std::printf("\n");
+        }
+    }
     const double n = std::max<double>(1.0, static_cast<double>(result_.steps.size()));
     Timing& t = result_.timing;
     t.update_mean_ms = 1e-3 * t_update_us_ / n;
@@ -184,7 +171,9 @@ class Bench {
   std::unique_ptr<Model> learned_, hybrid_;
   CosseratMean mean_ctx_{};
   Model::Config learned_config_;
-  Vec3 prior_mean_mm_ = Vec3::Zero();
+  std::unique_ptr<MeanFitter> fitter_;
+  MeanParams mean_params_;
+  LearnedMean learned_mean_ = LearnedMean::Constant;
   Result result_;
   std::uint64_t t_us_ = 0;
   double t_update_cpu_us_ = 0, max_update_cpu_us_ = 0;
@@ -206,6 +195,22 @@ ErrorStats error_stats(const std::vector<double>& v) {
   }
   s.std = std::sqrt(s.std / static_cast<double>(v.size()));
   return s;
+}
+
+Quantiles quantiles(std::vector<double> v) {
+  Quantiles q;
+  q.count = static_cast<long>(v.size());
+  if (v.empty()) return q;
+  std::sort(v.begin(), v.end());
+  for (double x : v) q.mean += x;
+  q.mean /= static_cast<double>(v.size());
+  const auto at = [&](double f) {
+    return v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1) + 0.5)];
+  };
+  q.median = at(0.5);
+  q.p99 = at(0.99);
+  q.max = v.back();
+  return q;
 }
 
 ErrorStats pass_stats(const Result& r, int model, int pass, bool against_true) {

@@ -4,11 +4,16 @@
 //    models predict the tip for the commanded configuration, then both GP models train on the EM
 //    measurement of the reached tip;
 //  - dynamic load: the triangle path twice, an obstacle cutting one corner on the first pass only.
-// Predictions and training run on the learner directly, one measurement per step (batch of 1).
+// Two drivers run them: through the runtime (ctr_runtime.hpp: RT loop, training worker, snapshot
+// triple buffer, HAL over the simulated CiA 402 drives and NDI tracker; lock-step by default,
+// wall-clock real time on request) and, as a cross-check, the models called directly (one
+// measurement per step, batch of 1). Both fill the same Result.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "data_mean.hpp"
 
 #include "ogpoe/ctr/design.hpp"
 
@@ -28,6 +33,16 @@ struct ExperimentOptions {
   int passes = 2;
   int triangle_points_per_edge = 100;
   std::uint64_t seed = 42;  ///< near-home samples; the EM noise has its own seed
+  /// Prior mean of the learned model (data_mean.hpp). Constant = the paper's variant.
+  LearnedMean learned_mean = LearnedMean::Constant;
+  /// Upper bound of the experts' signal variance [mm^2] (ExpertFitOptions). The library default
+  /// (1e2, for roughly standardised targets) binds for tip residuals of tens of mm about a
+  /// constant mean; (31.6 mm)^2 = 1e3 mm^2 is the order of the tip's spread over the workspace.
+  double signal_variance_upper_mm2 = 1e3;
+  // --- runtime driver only (ctr_runtime.hpp) ---
+  bool realtime = false;           ///< wall-clock 1 kHz threads (SCHED_FIFO when permitted)
+  bool predict_every_tick = true;  ///< learned + hybrid prediction at the measured joints, 1 kHz
+  double settle_ms = 20.0;         ///< hold after reaching a point before its measurement counts
 };
 
 /// One step of an experiment, all positions in mm (tracker/world frame).
@@ -64,13 +79,47 @@ struct Timing {
   double analytical_predict_mean_us = 0;
 };
 
+/// Order statistics of a set of durations.
+struct Quantiles {
+  double mean = 0, median = 0, p99 = 0, max = 0;
+  long count = 0;
+};
+Quantiles quantiles(std::vector<double> v);
+
+/// What the runtime driver measured (empty for the direct driver).
+struct RuntimeMetrics {
+  bool used = false;
+  bool realtime = false;
+  bool fifo = false;           ///< the RT thread got SCHED_FIFO
+  bool memory_locked = false;  ///< mlockall succeeded
+  std::string rt_setup;        ///< the runtime's set-up warnings (empty: all granted)
+  std::string stop_reason;
+  double duration_s = 0;  ///< simulated (lock-step) or wall-clock (real time) run time
+  double wall_s = 0;      ///< wall-clock time of the run
+  std::uint64_t ticks = 0, overruns = 0;  ///< RT cycles, missed periods (runtime counter)
+  std::uint64_t cycles_over_budget = 0;   ///< cycles whose RT work (read..write) took > 1 period
+  Quantiles cycle_us;                     ///< RT work per cycle, CLOCK_MONOTONIC
+  Quantiles wake_latency_us;              ///< real time only: wake-up - deadline
+  Quantiles learned_update_ms, learned_update_cpu_ms, hybrid_update_ms, hybrid_update_cpu_ms;
+  double updates_per_s = 0;  ///< achieved: learned-model updates / run time
+  Quantiles predict_learned_us, predict_hybrid_us, predict_analytical_us;
+  std::uint64_t predictions = 0;   ///< per-tick learned+hybrid predictions made by the RT loop
+  double prediction_rate_hz = 0;   ///< predictions / run time
+  Quantiles model_wait_ms;         ///< sample pushed -> snapshot with it acquired by the RT loop
+  std::uint64_t stale_points = 0;  ///< points predicted before the previous sample was learned
+  std::uint64_t init_samples = 0, batches = 0, train_failures = 0, samples_dropped = 0;
+  std::uint64_t io_errors = 0, rejected_targets = 0;
+};
+
 struct Result {
   std::vector<StepRecord> steps;  ///< the trajectory steps (not the 50 initial samples)
   Timing timing;
+  RuntimeMetrics runtime;
   int failed_solves = 0;
   int failed_updates = 0;
 };
 
+/// The direct (model-only) driver: cross-check of the runtime driver (ctr_runtime.hpp).
 Result run_free_space(const ExperimentOptions& o);
 Result run_dynamic_load(const ExperimentOptions& o);
 

@@ -1,7 +1,11 @@
 // ogpoe-ctr-experiments: both CTR experiments of the OGPoE paper (Section V) on the simulated
 // robot, printing the results table (docs/results/ctr.md).
-//   ogpoe-ctr-experiments [--quick] [--csv-dir DIR] [--lambda L] [--alpha-scale RAD] [--beta-scale
-//   M]
+//   ogpoe-ctr-experiments [--realtime | --direct] [--quick] [--csv-dir DIR]
+//       [--learned-mean constant|linear] [--signal-variance-upper MM2] [--lambda L]
+//       [--alpha-scale RAD] [--beta-scale M] [--no-tick-predictions]
+// Default: through the runtime (RT loop, worker, triple buffer, HAL over the simulated drives and
+// tracker) in lock-step simulated time. --realtime: the same at 1 kHz wall clock (SCHED_FIFO when
+// permitted). --direct: the models called directly (cross-check, no runtime).
 // --csv-dir writes free_space.csv and dynamic_load.csv for sim/experiments/plot_ctr.py.
 #include <chrono>
 #include <cstdio>
@@ -10,6 +14,8 @@
 #include <string>
 
 #include "ctr_experiments.hpp"
+#include "ctr_runtime.hpp"
+#include "ogpoe/runtime/realtime.hpp"
 
 using namespace ogpoe::ctr::experiments;
 
@@ -19,7 +25,60 @@ void print_row(const char* label, const ErrorStats& s) {
   std::printf("  %-34s %6.2f +- %5.2f mm   max %6.2f mm\n", label, s.mean, s.std, s.max);
 }
 
+void print_q(const char* label, const Quantiles& q, const char* unit) {
+  std::printf("  %-40s median %8.3f  p99 %8.3f  max %8.3f  mean %8.3f %s (n %ld)\n", label,
+              q.median, q.p99, q.max, q.mean, unit, q.count);
+}
+
+void print_runtime(const RuntimeMetrics& m) {
+  std::printf("  runtime: %s, %.1f s %s (%.1f s wall), %llu ticks, stop: %s\n",
+              m.realtime ? "real time" : "lock-step", m.duration_s,
+              m.realtime ? "wall clock" : "simulated", m.wall_s,
+              static_cast<unsigned long long>(m.ticks), m.stop_reason.c_str());
+  if (m.realtime)
+    std::printf("  RT thread: %s; memory %s\n",
+                m.fifo ? "SCHED_FIFO"
+                       : "SCHED_OTHER (SCHED_FIFO not permitted: no CAP_SYS_NICE / "
+                         "RLIMIT_RTPRIO), periodic via clock_nanosleep(TIMER_ABSTIME)",
+                m.memory_locked ? "locked" : "not locked");
+  std::printf(
+      "  deadline misses of the 1 kHz loop: %llu missed periods (runtime counter%s); %llu of %ld "
+      "cycles with RT work > 1 ms\n",
+      static_cast<unsigned long long>(m.overruns), m.realtime ? "" : ", simulated clock",
+      static_cast<unsigned long long>(m.cycles_over_budget), m.cycle_us.count);
+  print_q("RT work per cycle (read..write) [us]", m.cycle_us, "us");
+  if (m.realtime) print_q("wake-up latency [us]", m.wake_latency_us, "us");
+  print_q("update learned (1 sample) wall [ms]", m.learned_update_ms, "ms");
+  print_q("update learned (1 sample) thread CPU [ms]", m.learned_update_cpu_ms, "ms");
+  print_q("update hybrid (1 sample) wall [ms]", m.hybrid_update_ms, "ms");
+  print_q("update hybrid (1 sample) thread CPU [ms]", m.hybrid_update_cpu_ms, "ms");
+  std::printf("  updates: %.1f per s achieved (learned), capacity 1/median = %.0f per s\n",
+              m.updates_per_s,
+              m.learned_update_ms.median > 0 ? 1e3 / m.learned_update_ms.median : 0);
+  print_q("predict learned (RT loop) [us]", m.predict_learned_us, "us");
+  print_q("predict hybrid (RT loop, +Cosserat) [us]", m.predict_hybrid_us, "us");
+  print_q("predict analytical (RT loop) [us]", m.predict_analytical_us, "us");
+  std::printf("  predictions in the RT loop: %llu (learned + hybrid), %.0f Hz\n",
+              static_cast<unsigned long long>(m.predictions), m.prediction_rate_hz);
+  print_q("sample -> snapshot with it in the RT loop", m.model_wait_ms, "ms");
+  std::printf(
+      "  init samples %llu, batches %llu, train failures %llu, samples dropped %llu, I/O errors "
+      "%llu, rejected targets %llu, points predicted on a stale model %llu\n",
+      static_cast<unsigned long long>(m.init_samples), static_cast<unsigned long long>(m.batches),
+      static_cast<unsigned long long>(m.train_failures),
+      static_cast<unsigned long long>(m.samples_dropped),
+      static_cast<unsigned long long>(m.io_errors),
+      static_cast<unsigned long long>(m.rejected_targets),
+      static_cast<unsigned long long>(m.stale_points));
+  if (!m.rt_setup.empty()) std::printf("  runtime log:\n%s", m.rt_setup.c_str());
+}
+
 void print_timing(const Result& r) {
+  if (r.runtime.used) {
+    print_runtime(r.runtime);
+    std::printf("  failed solves %d, failed updates %d\n", r.failed_solves, r.failed_updates);
+    return;
+  }
   const Timing& t = r.timing;
   std::printf("  update (1 sample): learned %.3f ms mean, %.3f ms max; hybrid %.3f ms mean\n",
               t.update_mean_ms, t.update_max_ms, t.hybrid_update_mean_ms);
@@ -38,6 +97,7 @@ void print_timing(const Result& r) {
 int main(int argc, char** argv) {
   ExperimentOptions o;
   std::string csv_dir;
+  bool direct = false;
   for (int i = 1; i < argc; ++i) {
     const bool has_value = i + 1 < argc;
     if (std::strcmp(argv[i], "--csv-dir") == 0 && has_value) {
@@ -46,6 +106,24 @@ int main(int argc, char** argv) {
       // The CI version (tests/experiments): shorter paths, same models.
       o.workspace_points = kQuickWorkspacePoints;
       o.triangle_points_per_edge = kQuickTrianglePointsPerEdge;
+    } else if (std::strcmp(argv[i], "--realtime") == 0) {
+      o.realtime = true;
+    } else if (std::strcmp(argv[i], "--direct") == 0) {
+      direct = true;
+    } else if (std::strcmp(argv[i], "--no-tick-predictions") == 0) {
+      o.predict_every_tick = false;
+    } else if (std::strcmp(argv[i], "--learned-mean") == 0 && has_value) {
+      const char* v = argv[++i];
+      if (std::strcmp(v, "constant") == 0) {
+        o.learned_mean = LearnedMean::Constant;
+      } else if (std::strcmp(v, "linear") == 0) {
+        o.learned_mean = LearnedMean::Linear;
+      } else {
+        std::fprintf(stderr, "--learned-mean: constant or linear\n");
+        return 2;
+      }
+    } else if (std::strcmp(argv[i], "--signal-variance-upper") == 0 && has_value) {
+      o.signal_variance_upper_mm2 = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--lambda") == 0 && has_value) {
       o.lambda = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--alpha-scale") == 0 && has_value) {
@@ -55,17 +133,43 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: %s [--quick] [--csv-dir DIR] [--lambda L] [--alpha-scale RAD] [--beta-scale M]\n",
+          "usage: %s [--realtime | --direct] [--quick] [--csv-dir DIR] [--learned-mean "
+          "constant|linear] [--signal-variance-upper MM2] [--lambda L] [--alpha-scale RAD] "
+          "[--beta-scale M] [--no-tick-predictions]\n",
           argv[0]);
       return 2;
     }
   }
+  if (direct && o.realtime) {
+    std::fprintf(stderr, "--direct and --realtime exclude each other\n");
+    return 2;
+  }
   std::printf(
-      "OGPoE<D=6, M=25, R=3, K=64>, lambda %.2f, inputs (q - q0) / [%.4g m x3, %.4g rad x3]\n",
-      o.lambda, o.beta_scale_m, o.alpha_scale_rad);
+      "OGPoE<D=6, M=25, R=3, K=64>, lambda %.2f, inputs (q - q0) / [%.4g m x3, %.4g rad x3], "
+      "learned prior mean %s, signal variance <= %.3g mm^2\n",
+      o.lambda, o.beta_scale_m, o.alpha_scale_rad,
+      o.learned_mean == LearnedMean::Constant ? "constant (paper)" : "linear least squares",
+      o.signal_variance_upper_mm2);
+  if (direct) {
+    std::printf("driver: models called directly (no runtime), one sample per update\n");
+  } else if (o.realtime) {
+    std::printf("driver: runtime, real time at 1 kHz; SCHED_FIFO %s\n",
+                ogpoe::runtime::have_rt_privileges()
+                    ? "permitted"
+                    : "NOT permitted (no CAP_SYS_NICE / RLIMIT_RTPRIO): the RT thread runs "
+                      "SCHED_OTHER, periodic via clock_nanosleep(TIMER_ABSTIME)");
+  } else {
+    std::printf(
+        "driver: runtime (RT loop, worker, triple buffer, HAL over simulated CiA 402 "
+        "drives and NDI tracker), lock-step simulated time\n");
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Result fs = run_free_space(o);
+  const Result fs = direct ? run_free_space(o) : run_free_space_runtime(o);
+  if (fs.steps.empty()) {
+    std::printf("free-space run failed: %s\n", fs.runtime.stop_reason.c_str());
+    return 1;
+  }
   std::printf("\nFree space: 50 near-home samples, %d-point trajectory x %d\n", o.workspace_points,
               o.passes);
   for (int pass = -1; pass < o.passes; ++pass) {
@@ -83,7 +187,7 @@ int main(int argc, char** argv) {
               fs.steps.back().experts_hybrid);
   print_timing(fs);
 
-  const Result dl = run_dynamic_load(o);
+  const Result dl = direct ? run_dynamic_load(o) : run_dynamic_load_runtime(o);
   std::printf("\nDynamic load: triangle %d points x %d, obstacle on pass 1 only\n",
               3 * o.triangle_points_per_edge, o.passes);
   if (dl.steps.empty()) {

@@ -1,0 +1,617 @@
+#include "ctr_runtime.hpp"
+
+#include <time.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ctr_learner.hpp"
+#include "ogpoe/ctr/trajectory.hpp"
+#include "ogpoe/ctr/true_robot.hpp"
+#include "ogpoe/hal/canopen/cia402_master.hpp"
+#include "ogpoe/hal/linux_clock.hpp"
+#include "ogpoe/hal/ndi/tracker_client.hpp"
+#include "ogpoe/hal/null.hpp"
+#include "ogpoe/hal/sim_can.hpp"
+#include "ogpoe/hal/sim_serial.hpp"
+#include "ogpoe/runtime/hal_io.hpp"
+#include "ogpoe/runtime/runtime.hpp"
+#include "ogpoe/runtime/timing.hpp"
+#include "ogpoe/sim/cia402_drive.hpp"
+#include "ogpoe/sim/ndi_tracker.hpp"
+
+namespace ogpoe::ctr::experiments {
+namespace {
+
+namespace rt = ogpoe::runtime;
+namespace co = ogpoe::hal::canopen;
+using Snapshot = CtrLearner::Snapshot;
+
+constexpr std::int64_t kPeriodNs = 1000000;  // the 1 kHz loop = the master's SYNC period
+constexpr std::uint64_t kStartNs = 1000000000ULL;
+
+std::int64_t mono_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+// What the simulation knows about one tracker measurement (never seen by the models).
+struct Truth {
+  double tip_m[3] = {};
+  double force_n = 0.0;
+  bool in_contact = false;
+  bool valid = false;
+};
+
+// The tracked sensor: the TrueRobot's tip at the simulated drives' positions (as
+// sim::CtrTipSource), plus the true tip and contact state of every measurement by tracker frame
+// number, for the errors against the truth. The obstacle is switched on request of the RT
+// side (an atomic) and applied here, on the simulation side, before the next measurement.
+class RecordingTip final : public sim::TipSource {
+ public:
+  RecordingTip(sim::SimDriveChain& drives, TrueRobot& robot, std::size_t max_frames)
+      : drives_(drives), robot_(robot), truth_(max_frames) {}
+
+  bool tip_position_m(std::uint64_t, double position_m[3]) noexcept override {
+    const int request = obstacle_request_.exchange(-1, std::memory_order_acq_rel);
+    if (request == 1) robot_.set_obstacle(obstacle_);
+    if (request == 0) robot_.clear_obstacle();
+    ++frame_;  // SimNdiTracker::measure numbers its frames 1, 2, ... and asks once per frame
+    JointVector q;
+    for (std::size_t j = 0; j < co::kCtrJoints; ++j) {
+      const sim::SimCia402Drive* d = drives_.by_node(co::kCtrJointTable[j].node_id);
+      if (d == nullptr) return false;
+      q(static_cast<Eigen::Index>(j)) = co::kCtrJointTable[j].to_unit(d->position_counts());
+    }
+    TipState tip;
+    if (robot_.move_to(q, tip) != Status::Ok) {
+      ++failed_;
+      return false;
+    }
+    for (int i = 0; i < 3; ++i) position_m[i] = tip.position_m(i);
+    if (frame_ < truth_.size()) {
+      Truth& t = truth_[frame_];
+      for (int i = 0; i < 3; ++i) t.tip_m[i] = tip.position_m(i);
+      t.in_contact = tip.in_contact;
+      t.force_n = tip.tip_force_n.norm();
+      t.valid = true;
+    }
+    return true;
+  }
+
+  void set_obstacle_plane(const ContactPlane& p) noexcept { obstacle_ = p; }
+  void request_obstacle(bool on) noexcept {
+    obstacle_request_.store(on ? 1 : 0, std::memory_order_release);
+  }
+  const Truth* truth(std::uint32_t frame) const noexcept {
+    return frame < truth_.size() && truth_[frame].valid ? &truth_[frame] : nullptr;
+  }
+  long failed() const noexcept { return failed_; }
+
+ private:
+  sim::SimDriveChain& drives_;
+  TrueRobot& robot_;
+  std::vector<Truth> truth_;
+  std::size_t frame_ = 0;
+  long failed_ = 0;
+  ContactPlane obstacle_{};
+  std::atomic<int> obstacle_request_{-1};
+};
+
+// The simulated rig: CAN network + six drives, serial line + tracker, the robot, the HAL
+// clients. Lock-step: ManualClock driven by the loop's SimulatedClock. Real time: LinuxClock and
+// a 1 kHz simulation thread for the devices (the network and the line are thread-safe).
+struct World {
+  World(bool realtime, const JointVector& start, std::size_t max_frames)
+      : clock(realtime ? static_cast<hal::Clock&>(linux_clock) : manual),
+        net(clock),
+        link(clock, 115200),
+        robot(rucker2010_design(), default_true_robot_params()),
+        tip(drives, robot, max_frames) {
+    master_port = net.attach();
+    drive_port = net.attach();
+    std::int32_t initial[co::kCtrJoints];
+    for (std::size_t j = 0; j < co::kCtrJoints; ++j)
+      initial[j] = co::kCtrJointTable[j].to_counts(start(static_cast<Eigen::Index>(j)));
+    drives.add_ctr_drives(initial);
+    drives.poll(*drive_port, clock.now_ns());
+    tracker.init(link.b(), tip, tracker_params);
+    client.init(link.a(), clock, hal::ndi::TrackerConfig{});
+    master_ok = master.init(*master_port, clock, co::MasterConfig{});
+    loop_clock.set_advance_hook(&World::advance, this);
+  }
+  ~World() { stop_thread(); }
+
+  void poll(std::uint64_t now) noexcept {
+    drives.poll(*drive_port, now);
+    tracker.poll(now);
+  }
+  // Lock-step: the devices run at the loop's new time.
+  static void advance(void* self, std::int64_t t_ns) noexcept {
+    auto* w = static_cast<World*>(self);
+    w->manual.set_ns(static_cast<std::uint64_t>(t_ns));
+    w->poll(w->manual.now_ns());
+  }
+  static void step_world(void* self) {
+    auto* w = static_cast<World*>(self);
+    w->loop_clock.sleep_until_ns(w->loop_clock.now_ns() + kPeriodNs);
+  }
+  void start_thread() {
+    stop.store(false);
+    thread = std::thread([this] {
+      std::int64_t next = mono_ns();
+      while (!stop.load(std::memory_order_acquire)) {
+        poll(linux_clock.now_ns());
+        next += kPeriodNs;
+        const std::int64_t now = mono_ns();
+        if (now - next > 20 * kPeriodNs) next = now;  // starved: do not catch up in a burst
+        timespec ts{static_cast<time_t>(next / 1000000000LL),
+                    static_cast<long>(next % 1000000000LL)};
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+        }
+      }
+    });
+  }
+  void stop_thread() {
+    stop.store(true, std::memory_order_release);
+    if (thread.joinable()) thread.join();
+  }
+
+  hal::ManualClock manual{kStartNs};
+  hal::LinuxClock linux_clock;
+  hal::Clock& clock;
+  hal::SimCanNetwork net;
+  hal::SimCanPort* master_port = nullptr;
+  hal::SimCanPort* drive_port = nullptr;
+  sim::SimDriveChain drives;
+  hal::SimSerialLink link;
+  sim::TrackerParams tracker_params{};
+  TrueRobot robot;
+  RecordingTip tip;
+  sim::SimNdiTracker tracker;
+  co::Cia402Master master;
+  hal::ndi::NdiTrackerClient client;
+  rt::SimulatedClock loop_clock{static_cast<std::int64_t>(kStartNs)};
+  bool master_ok = false;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+};
+
+// Histogram (RT-safe, 1 us bins below 1 ms) plus exact max and sum.
+struct Durations {
+  rt::DurationHistogram hist;
+  std::int64_t max_ns = 0;
+  double sum_ns = 0;
+  void record(std::int64_t ns) noexcept {
+    hist.record(ns);
+    if (ns > max_ns) max_ns = ns;
+    sum_ns += static_cast<double>(ns);
+  }
+  Quantiles quantiles_us() const noexcept {
+    Quantiles q;
+    q.count = static_cast<long>(hist.total());
+    if (q.count == 0) return q;
+    q.mean = 1e-3 * sum_ns / static_cast<double>(q.count);
+    q.median = static_cast<double>(hist.quantile_us(0.5));
+    q.p99 = static_cast<double>(hist.quantile_us(0.99));
+    q.max = 1e-3 * static_cast<double>(max_ns);
+    return q;
+  }
+};
+
+// The RT loop's real work per cycle (read .. write, CLOCK_MONOTONIC): in lock-step the loop's
+// clock is simulated, so this is what says whether each cycle fits the 1 ms period.
+class TimedIo final : public rt::RobotIo {
+ public:
+  explicit TimedIo(rt::HalRobotIo& io) noexcept : io_(io) {}
+  rt::IoResult read(rt::JointState& joints, rt::TrackerSample& tracker) noexcept override {
+    t0_ = mono_ns();
+    return io_.read(joints, tracker);
+  }
+  rt::IoResult write(const rt::JointCommand& command) noexcept override {
+    const rt::IoResult r = io_.write(command);
+    const std::int64_t dt = mono_ns() - t0_;
+    cycle.record(dt);
+    if (dt > kPeriodNs) ++over_budget;
+    return r;
+  }
+  Durations cycle;
+  std::uint64_t over_budget = 0;
+
+ private:
+  rt::HalRobotIo& io_;
+  std::int64_t t0_ = 0;
+};
+
+struct AppConfig {
+  const std::vector<JointVector>* points = nullptr;
+  int passes = 2;
+  bool obstacle_first_pass = false;
+  long init_samples = kInitialSamples;
+  double speed[6] = {};  ///< ramp speed per joint [m/s, rad/s]
+  std::int64_t settle_ns = 20000000;
+  std::int64_t model_timeout_ns = 2000000000;
+  bool predict_every_tick = true;
+  double base_in_tracker_m[3] = {};
+};
+
+// The experiment on the RT thread: bounded work per cycle, no allocation (all records are
+// preallocated), no locks.
+class TrajectoryApp final : public rt::Application<Snapshot> {
+ public:
+  TrajectoryApp(const AppConfig& c, RecordingTip& tip, const RobotDesign& design)
+      : cfg_(c),
+        tip_(tip),
+        analytical_(design),
+        total_(static_cast<int>(c.points->size()) * c.passes),
+        records_(static_cast<std::size_t>(total_)),
+        frames_(static_cast<std::size_t>(total_), 0) {
+    model_wait_ms_.reserve(static_cast<std::size_t>(total_));
+  }
+
+  void step(const rt::StepInput<Snapshot>& in, rt::StepOutput& out) noexcept override {
+    const Snapshot* m = in.model;
+    if (!started_) {
+      for (int j = 0; j < 6; ++j) cmd_[j] = out.command.position[j];
+      started_ = true;
+      begin_point(m);
+    }
+    if (cfg_.predict_every_tick && m != nullptr && in.joints.valid) {
+      double mean[3], var[3];
+      std::int64_t t0 = mono_ns();
+      const bool ok = m->learned.predict(in.joints.position, mean, var);
+      std::int64_t t1 = mono_ns();
+      predict_learned.record(t1 - t0);
+      t0 = t1;
+      const bool okh = m->hybrid.predict(in.joints.position, out.mean, out.variance);
+      t1 = mono_ns();
+      predict_hybrid.record(t1 - t0);
+      out.has_prediction = okh;
+      if (ok && okh) ++predictions;
+    }
+    switch (phase_) {
+      case Phase::Move:
+        if (ramp()) {
+          phase_ = Phase::Settle;
+          t_phase_ = in.now_ns;
+        }
+        break;
+      case Phase::Settle:
+        if (in.now_ns - t_phase_ >= cfg_.settle_ns) {
+          frame0_ = in.tracker.frame;
+          phase_ = Phase::Measure;
+        }
+        break;
+      case Phase::Measure:
+        // The first tracker frame after the drives settled is this point's measurement.
+        if (in.new_tracker_frame && in.tracker.valid && in.tracker.frame != frame0_ &&
+            in.joints.valid) {
+          StepRecord& r = records_[static_cast<std::size_t>(point_)];
+          for (int k = 0; k < 3; ++k) r.measured_mm[k] = to_robot_mm(in.tracker, k);
+          frames_[static_cast<std::size_t>(point_)] = in.tracker.frame;
+          sample_now_ = true;
+          ++pushed_;
+          t_phase_ = in.now_ns;
+          phase_ = Phase::WaitModel;
+        }
+        break;
+      case Phase::WaitModel:
+        // The paper's cycle: the next prediction uses the model updated with this measurement.
+        if (m != nullptr && m->samples >= cfg_.init_samples + pushed_) {
+          if (model_wait_ms_.size() < model_wait_ms_.capacity())
+            model_wait_ms_.push_back(1e-6 * static_cast<double>(in.now_ns - t_phase_));
+          next_point(m);
+        } else if (in.now_ns - t_phase_ > cfg_.model_timeout_ns) {
+          ++stale_points;
+          next_point(m);
+        }
+        break;
+      case Phase::Done:
+        out.finished = true;
+        break;
+    }
+    for (int j = 0; j < 6; ++j) out.command.position[j] = cmd_[j];
+  }
+
+  bool make_sample(const rt::StepInput<Snapshot>& in, int, int, rt::Sample& s) noexcept override {
+    if (!sample_now_) return false;
+    sample_now_ = false;
+    return fill_sample(in.joints, in.tracker, s);
+  }
+  bool make_init_sample(const rt::JointState& joints, const rt::TrackerSample& tracker, int, int,
+                        rt::Sample& s) noexcept override {
+    return fill_sample(joints, tracker, s);
+  }
+
+  /// After the run (the RT thread has ended): the truth of each measured frame.
+  void finish(Result& r) const {
+    r.steps.clear();
+    for (int p = 0; p < total_; ++p) {
+      StepRecord s = records_[static_cast<std::size_t>(p)];
+      const Truth* t = tip_.truth(frames_[static_cast<std::size_t>(p)]);
+      if (t == nullptr) break;  // the run ended before this point was measured
+      for (int k = 0; k < 3; ++k) s.true_mm[k] = 1e3 * t->tip_m[k];
+      s.in_contact = t->in_contact;
+      s.tip_force_n = t->force_n;
+      for (int mi = 0; mi < kModels; ++mi) {
+        double em = 0, et = 0;
+        for (int k = 0; k < 3; ++k) {
+          em += std::pow(s.predicted_mm[mi][k] - s.measured_mm[k], 2);
+          et += std::pow(s.predicted_mm[mi][k] - s.true_mm[k], 2);
+        }
+        s.error_measured_mm[mi] = std::sqrt(em);
+        s.error_true_mm[mi] = std::sqrt(et);
+      }
+      r.steps.push_back(s);
+    }
+  }
+
+  Durations predict_learned, predict_hybrid, predict_analytical;
+  std::uint64_t predictions = 0, stale_points = 0;
+  long analytical_failures = 0;
+  const std::vector<double>& model_wait_ms() const noexcept { return model_wait_ms_; }
+
+ private:
+  enum class Phase { Move, Settle, Measure, WaitModel, Done };
+
+  double to_robot_mm(const rt::TrackerSample& t, int k) const noexcept {
+    // Tracker frame -> robot frame: the field generator's nominal placement (the registration
+    // a real set-up measures once); the remaining registration error is the TrueRobot's.
+    return 1e3 * (t.position_m[k] - cfg_.base_in_tracker_m[k]);
+  }
+  bool fill_sample(const rt::JointState& joints, const rt::TrackerSample& tracker,
+                   rt::Sample& s) const noexcept {
+    if (!joints.valid || !tracker.valid) return false;
+    for (int j = 0; j < 6; ++j) s.x[j] = joints.position[j];
+    for (int k = 0; k < 3; ++k) s.y[k] = to_robot_mm(tracker, k);
+    s.t_ns = tracker.timestamp_ns;
+    return true;
+  }
+
+  // Predictions of the three models for the commanded configuration of the current point.
+  void begin_point(const Snapshot* m) noexcept {
+    if (point_ >= total_) {
+      phase_ = Phase::Done;
+      return;
+    }
+    const int n = static_cast<int>(cfg_.points->size());
+    const int pass = point_ / n;
+    const int index = point_ % n;
+    if (index == 0 && cfg_.obstacle_first_pass) tip_.request_obstacle(pass == 0);
+    const JointVector& q = (*cfg_.points)[static_cast<std::size_t>(index)];
+    StepRecord& r = records_[static_cast<std::size_t>(point_)];
+    r.pass = pass;
+    r.index = index;
+    TipState tip;
+    std::int64_t t0 = mono_ns();
+    if (analytical_.solve(q, tip) != Status::Ok) ++analytical_failures;
+    predict_analytical.record(mono_ns() - t0);
+    for (int k = 0; k < 3; ++k) r.predicted_mm[0][k] = 1e3 * tip.position_m(k);
+    if (m != nullptr) {
+      double var[3];
+      m->learned.predict(q.data(), r.predicted_mm[1], var);
+      m->hybrid.predict(q.data(), r.predicted_mm[2], var);
+      r.experts_learned = m->learned.count;
+      r.experts_hybrid = m->hybrid.count;
+    }
+    for (int j = 0; j < 6; ++j) target_[j] = q(j);
+    phase_ = Phase::Move;
+  }
+  void next_point(const Snapshot* m) noexcept {
+    ++point_;
+    begin_point(m);
+  }
+  // Moves the command towards the target at the ramp speeds; true once there.
+  bool ramp() noexcept {
+    bool arrived = true;
+    for (int j = 0; j < 6; ++j) {
+      const double d = target_[j] - cmd_[j];
+      const double max_step = cfg_.speed[j] * 1e-9 * static_cast<double>(kPeriodNs);
+      if (std::fabs(d) > max_step) {
+        cmd_[j] += d > 0 ? max_step : -max_step;
+        arrived = false;
+      } else {
+        cmd_[j] = target_[j];
+      }
+    }
+    return arrived;
+  }
+
+  AppConfig cfg_;
+  RecordingTip& tip_;
+  CosseratModel analytical_;  ///< the RT thread's own instance (warm start)
+  int total_;
+  std::vector<StepRecord> records_;
+  std::vector<std::uint32_t> frames_;
+  std::vector<double> model_wait_ms_;
+  Phase phase_ = Phase::Move;
+  bool started_ = false;
+  bool sample_now_ = false;
+  int point_ = 0;
+  long pushed_ = 0;
+  std::int64_t t_phase_ = 0;
+  std::uint32_t frame0_ = 0;
+  double cmd_[6] = {};
+  double target_[6] = {};
+};
+
+rt::RuntimeConfig runtime_config(const ExperimentOptions& o, const JointVector& start) {
+  rt::RuntimeConfig c;
+  c.period_us = static_cast<std::uint32_t>(kPeriodNs / 1000);
+  c.realtime = rt::RealtimeMode::BestEffort;  // the run says what it got (RuntimeMetrics)
+  c.n_init = kInitialSamples;
+  // One sample per update: the application waits for each update before its next prediction,
+  // so the worker never has more than one new sample (docs/results/ctr.md).
+  c.n_new = 1;
+  c.joints = 6;
+  for (std::size_t j = 0; j < 6; ++j) {
+    c.home[j] = start(static_cast<Eigen::Index>(j));
+    c.min_position[j] = co::kCtrJointTable[j].min_unit;
+    c.max_position[j] = co::kCtrJointTable[j].max_unit;
+  }
+  c.init_seed = o.seed;
+  c.init_dwell_ms = static_cast<std::int64_t>(o.settle_ms);
+  c.tracker_stale_ms = 100;  // 40 Hz tracker: a frame every 25 ms
+  c.joint_stale_ms = 20;
+  c.checkpoint_period_s = 0;
+  return c;
+}
+
+void fill_metrics(Result& res, const rt::Runtime<CtrLearner>& runtime, const CtrLearner& learner,
+                  const TrajectoryApp& app, const TimedIo& io, const rt::HalRobotIo& hal_io,
+                  bool realtime, double wall_s, const std::string& log) {
+  RuntimeMetrics& m = res.runtime;
+  const rt::RuntimeStatus& st = runtime.status();
+  m.used = true;
+  m.realtime = realtime;
+  m.fifo = realtime && runtime.rt_report().fifo;
+  m.memory_locked = realtime && log.find("mlockall") == std::string::npos;
+  m.rt_setup = log;
+  m.stop_reason = rt::to_string(st.machine.stop_reason());
+  m.ticks = st.ticks.load();
+  m.overruns = st.overruns.load();
+  m.wall_s = wall_s;
+  m.duration_s = realtime ? wall_s : 1e-9 * static_cast<double>(m.ticks) * kPeriodNs;
+  m.cycles_over_budget = io.over_budget;
+  m.cycle_us = io.cycle.quantiles_us();
+  if (realtime) {
+    const rt::StageCounter& w = st.timing[rt::Stage::WakeLatency];
+    m.wake_latency_us.count = static_cast<long>(w.count());
+    m.wake_latency_us.mean = 1e-3 * w.mean_ns();
+    m.wake_latency_us.median = static_cast<double>(w.histogram().quantile_us(0.5));
+    m.wake_latency_us.p99 = static_cast<double>(w.histogram().quantile_us(0.99));
+    m.wake_latency_us.max = 1e-3 * static_cast<double>(w.max_ns());
+  }
+  const CtrLearner::UpdateTimes& t = learner.update_times();
+  m.learned_update_ms = quantiles(t.learned_wall);
+  m.learned_update_cpu_ms = quantiles(t.learned_cpu);
+  m.hybrid_update_ms = quantiles(t.hybrid_wall);
+  m.hybrid_update_cpu_ms = quantiles(t.hybrid_cpu);
+  m.updates_per_s =
+      m.duration_s > 0 ? static_cast<double>(t.learned_wall.size()) / m.duration_s : 0;
+  m.predict_learned_us = app.predict_learned.quantiles_us();
+  m.predict_hybrid_us = app.predict_hybrid.quantiles_us();
+  m.predict_analytical_us = app.predict_analytical.quantiles_us();
+  m.predictions = app.predictions;
+  m.prediction_rate_hz = m.duration_s > 0 ? static_cast<double>(app.predictions) / m.duration_s : 0;
+  m.model_wait_ms = quantiles(app.model_wait_ms());
+  m.stale_points = app.stale_points;
+  m.init_samples = st.init_samples.load();
+  m.batches = st.batches.load();
+  m.train_failures = st.train_failures.load();
+  m.samples_dropped = st.samples_dropped.load();
+  m.io_errors = st.io_errors.load();
+  m.rejected_targets = hal_io.rejected_targets();
+  res.failed_updates = static_cast<int>(learner.learned_failures() + learner.hybrid_failures());
+
+  Timing& tm = res.timing;  // the direct driver's summary fields, for the common printout
+  tm.update_mean_ms = m.learned_update_ms.mean;
+  tm.update_max_ms = m.learned_update_ms.max;
+  tm.update_cpu_mean_ms = m.learned_update_cpu_ms.mean;
+  tm.update_cpu_max_ms = m.learned_update_cpu_ms.max;
+  tm.hybrid_update_mean_ms = m.hybrid_update_ms.mean;
+  tm.predict_mean_us = m.predict_learned_us.mean;
+  tm.predict_max_us = m.predict_learned_us.max;
+  tm.hybrid_predict_mean_us = m.predict_hybrid_us.mean;
+  tm.analytical_predict_mean_us = m.predict_analytical_us.mean;
+}
+
+Result run_runtime(const ExperimentOptions& o, const std::vector<JointVector>& points,
+                   const JointVector& start, const JointVector& offset,
+                   const ContactPlane* obstacle) {
+  Result res;
+  const RobotDesign design = rucker2010_design();
+  const std::size_t total = points.size() * static_cast<std::size_t>(o.passes);
+  // Bounds, far above what a run needs (~0.1 s per point, ~0.1 s per initial sample).
+  const std::uint64_t max_ticks = 120000 + 1000 * static_cast<std::uint64_t>(total);
+  const std::size_t max_frames = static_cast<std::size_t>(max_ticks / 25 + 1000);
+  auto world = std::make_unique<World>(o.realtime, start, max_frames);
+  if (obstacle != nullptr) world->tip.set_obstacle_plane(*obstacle);
+  res.runtime.used = true;
+  if (!world->master_ok) {
+    res.runtime.stop_reason = "CiA 402 master init failed";
+    return res;
+  }
+  rt::HalRobotIo hal_io(world->master, world->client);
+  if (o.realtime) world->start_thread();
+  const bool up = o.realtime ? hal_io.bring_up(world->linux_clock, kPeriodNs, 10000000000ULL)
+                             : hal_io.bring_up(world->manual, kPeriodNs, 10000000000ULL,
+                                               &World::step_world, world.get());
+  if (!up) {
+    res.runtime.stop_reason = "HAL bring-up failed (drives or tracker)";
+    return res;
+  }
+  TimedIo io(hal_io);
+  // The RT thread's hybrid mean: its own Cosserat solver (the worker has another).
+  CosseratModel rt_solver(design);
+  CosseratMean rt_mean;
+  rt_mean.model = &rt_solver;
+  auto learner = std::make_unique<CtrLearner>(o, offset, design, &rt_mean, total + 16);
+  AppConfig ac;
+  ac.points = &points;
+  ac.passes = o.passes;
+  ac.obstacle_first_pass = obstacle != nullptr;
+  const rt::RuntimeConfig cfg = runtime_config(o, start);
+  for (int j = 0; j < 6; ++j) ac.speed[j] = 0.8 * cfg.max_rate[j];  // within the safety limit
+  ac.settle_ns = static_cast<std::int64_t>(o.settle_ms * 1e6);
+  ac.predict_every_tick = o.predict_every_tick;
+  for (int k = 0; k < 3; ++k) ac.base_in_tracker_m[k] = world->tracker_params.base_in_tracker_m[k];
+  auto app = std::make_unique<TrajectoryApp>(ac, world->tip, design);
+  std::string log;
+  rt::Runtime<CtrLearner> runtime(cfg, *learner, io, *app,
+                                  [&log](const std::string& msg) { log += msg + "\n"; });
+  std::string error;
+  if (!runtime.init(error)) {
+    res.runtime.stop_reason = "runtime init failed: " + error;
+    return res;
+  }
+  const std::int64_t w0 = mono_ns();
+  if (o.realtime) {
+    runtime.run_realtime(max_ticks, true);
+  } else {
+    runtime.run_lockstep(world->loop_clock, max_ticks);
+  }
+  const double wall_s = 1e-9 * static_cast<double>(mono_ns() - w0);
+  if (o.realtime) world->stop_thread();
+  app->finish(res);
+  fill_metrics(res, runtime, *learner, *app, io, hal_io, o.realtime, wall_s, log);
+  res.failed_solves = static_cast<int>(world->tip.failed() + rt_mean.failures +
+                                       app->analytical_failures + learner->mean_solve_failures());
+  return res;
+}
+
+}  // namespace
+
+Result run_free_space_runtime(const ExperimentOptions& o) {
+  const RobotDesign d = rucker2010_design();
+  const JointLimits lim;
+  std::vector<JointVector> traj(static_cast<std::size_t>(o.workspace_points));
+  workspace_trajectory(d, lim, traj.data(), o.workspace_points);
+  return run_runtime(o, traj, rucker2010_home(), rucker2010_home(), nullptr);
+}
+
+Result run_dynamic_load_runtime(const ExperimentOptions& o) {
+  const RobotDesign d = rucker2010_design();
+  const JointLimits lim;
+  const JointVector center = triangle_center_joints(d);
+  // Planning (IK) on a robot of its own, so the rig's robot starts without history.
+  TrueRobot planner(d, default_true_robot_params());
+  Triangle tri = default_triangle(planner, center);
+  tri.points_per_edge = o.triangle_points_per_edge;
+  std::vector<JointVector> tq(static_cast<std::size_t>(tri.count()));
+  if (triangle_trajectory(planner, lim, tri, center, tq.data()) != Status::Ok) {
+    Result failed;
+    failed.failed_solves = 1;
+    return failed;
+  }
+  const ContactPlane wall = triangle_obstacle(tri);
+  return run_runtime(o, tq, tq[0], center, &wall);
+}
+
+}  // namespace ogpoe::ctr::experiments
