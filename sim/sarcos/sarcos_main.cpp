@@ -4,6 +4,7 @@
 // the Fig. 3 sweeps, all 7 joints, prequential error and cost. Human table on stdout, one JSON
 // object per result on --json (read by sim/sarcos/plot_sarcos.py). docs/results/sarcos.md.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,11 +27,12 @@ struct Args {
   std::string data_dir, json, sets = "real,gpml", variants = "paper,single,lambda3.0";
   int rows = 0;
   int M = 50;
-  bool sweep = false, joints7 = true;
+  bool sweep = false, joints7 = true, theta = false;
   std::vector<int> exact{2000, 4000};
-  int exact_evals = 40;    ///< L-BFGS-B evaluations of the NLML on the fit subset
-  int exact_fit_n = 1000;  ///< the hyperparameters are fitted on this many of the subset's points
-  int exact_refine = 4;    ///< then refined with this many evaluations on subsets <= 2000
+  std::vector<int> nearest;  ///< --near: also score gPoE/rBCM over the n nearest experts
+  int exact_evals = 40;      ///< L-BFGS-B evaluations of the NLML on the fit subset
+  int exact_fit_n = 1000;    ///< the hyperparameters are fitted on this many of the subset's points
+  int exact_refine = 4;      ///< then refined with this many evaluations on subsets <= 2000
   unsigned seed = 1;
 };
 
@@ -69,6 +71,10 @@ bool parse(int argc, char** argv, Args& a) {
       a.rows = std::atoi(val().c_str());
     else if (k == "--sweep")
       a.sweep = true;
+    else if (k == "--near") {
+      for (const auto& t : split(val())) a.nearest.push_back(std::atoi(t.c_str()));
+    } else if (k == "--theta")
+      a.theta = true;
     else if (k == "--no-joints7")
       a.joints7 = false;
     else if (k == "--exact-evals")
@@ -129,42 +135,164 @@ void print_row(const std::string& set, const std::string& name, const Scores& s,
   std::fflush(stdout);
 }
 
+// Exact-GP hyperparameters (standardised units) fitted on `n` training rows: the first n in
+// stream order (a calibration stretch the stream then learns from again), or n random rows
+// (an oracle for diagnostics: it has seen the whole trajectory).
+ExactGpFit fit_hyper(const DataSet& ds, int n, bool random, unsigned seed, int evals) {
+  std::vector<double> mean, sd;
+  column_stats(ds.train, mean, sd);
+  n = std::min(n, ds.train.n);
+  std::vector<int> idx(static_cast<std::size_t>(ds.train.n));
+  for (int i = 0; i < ds.train.n; ++i) idx[static_cast<std::size_t>(i)] = i;
+  if (random) {
+    std::mt19937 rng(seed);
+    std::shuffle(idx.begin(), idx.end(), rng);
+  }
+  Eigen::MatrixXd X(n, kInputs);
+  Eigen::VectorXd y(n);
+  const std::size_t c = kInputs;  // joint 1
+  for (int i = 0; i < n; ++i) {
+    const double* row = ds.train.row(idx[static_cast<std::size_t>(i)]);
+    for (int d = 0; d < kInputs; ++d)
+      X(i, d) = (row[d] - mean[static_cast<std::size_t>(d)]) / sd[static_cast<std::size_t>(d)];
+    y(i) = (row[c] - mean[c]) / sd[c];
+  }
+  ExactGpFit h;
+  h.log_ell = Eigen::VectorXd::Constant(kInputs, std::log(std::sqrt(double(kInputs))));
+  h.log_sf2 = 0.0;
+  h.log_sn2 = std::log(0.01);
+  return fit_exact_gp(X, y, h, evals);
+}
+
+void print_theta(const char* what, double log_sf2, const std::vector<double>& log_ell,
+                 double log_sn2) {
+  std::printf("  theta %-26s sf2 %.3g sn2 %.3g l:", what, std::exp(log_sf2), std::exp(log_sn2));
+  for (double v : log_ell) std::printf(" %.3g", std::exp(v));
+  std::printf("\n");
+}
+
 // Named variants. "paper" is the paper's protocol; the others change one or two things each
-// (docs/results/sarcos.md has what each measured).
-bool variant(const std::string& v, StreamOptions& o, int& M) {
+// (docs/results/sarcos.md has what each measured). A variant is a base name and modifiers
+// joined by '+', e.g. "lambda3.0+near4+cal2000+freeze+it10":
+//   nearN  fuse only the N experts nearest the query       itN     L-BFGS-B iterations per update
+//   calN   start theta from an exact-GP fit on the first N stream rows (calibration stretch)
+//   orcN   ... on N random training rows (oracle: diagnostics only, it sees the whole trajectory)
+//   freeze keep theta fixed (ExpertFitOptions::freeze_hyperparameters)   fixz   freeze Z
+//   priorS log-theta prior std S                          noellcap  no l <= 2 lambda
+//   warmN  theta learnt until N samples, then shared and frozen (OgpoeConfig::
+//          shared_hyper_after_samples)                     fzitN   Z iterations after that
+struct Calibration {
+  std::vector<std::pair<std::string, ExactGpFit>> fits;
+  const DataSet* ds = nullptr;
+  int evals = 40;
+  const ExactGpFit& get(int n, bool random) {
+    const std::string key = (random ? "orc" : "cal") + std::to_string(n);
+    for (const auto& [k, f] : fits)
+      if (k == key) return f;
+    fits.emplace_back(key, fit_hyper(*ds, n, random, 1, evals));
+    const ExactGpFit& f = fits.back().second;
+    std::printf("  %s: exact-GP fit on %d %s rows, %d NLML evaluations, %.1f s\n", key.c_str(), n,
+                random ? "random" : "first", f.evaluations, f.fit_seconds);
+    print_theta(key.c_str(), f.log_sf2,
+                std::vector<double>(f.log_ell.data(), f.log_ell.data() + f.log_ell.size()),
+                f.log_sn2);
+    return f;
+  }
+};
+
+bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal) {
   o = StreamOptions{};
-  o.name = v;
+  o.name = spec;
   M = 50;
-  if (v == "paper") return true;
-  if (v == "single") {  // lambda = infinity: one streaming expert sees every sample
+  const std::vector<std::string> parts = [&] {
+    std::vector<std::string> p;
+    std::stringstream ss(spec);
+    std::string t;
+    while (std::getline(ss, t, '+'))
+      if (!t.empty()) p.push_back(t);
+    return p;
+  }();
+  if (parts.empty()) return false;
+  const std::string& v = parts[0];
+  if (v == "paper") {
+  } else if (v == "single") {  // lambda = infinity: one streaming expert sees every sample
     o.lambda = 1e9;
     o.kmax = 1;
     o.initial_lengthscale = 3.5;  // the paper's experts start at l = lambda = 3.5
     o.all_fusions = false;
-    return true;
-  }
-  if (v == "noellcap") {
+  } else if (v == "noellcap") {
     o.ell_bound_from_lambda = false;
-    return true;
-  }
-  if (v == "prior") {
+  } else if (v == "prior") {
     o.log_prior_std = 1.0;
-    return true;
-  }
-  if (v == "sqrule") {
+  } else if (v == "sqrule") {
     o.rule = ogpoe::DpMeansRule::SquaredDistance;
-    return true;
-  }
-  if (v == "coarse") {  // measured worse: K 27, nMSE 0.134 (docs/results/sarcos.md)
+  } else if (v == "coarse") {  // measured worse: K 27, nMSE 0.134 (docs/results/sarcos.md)
     o.ell_bound_from_lambda = false;
     o.lambda = 5.0;
-    return true;
-  }
-  if (v.rfind("lambda", 0) == 0) {
+  } else if (v.rfind("lambda", 0) == 0) {
     o.lambda = std::atof(v.c_str() + 6);
-    return o.lambda > 0;
+    if (!(o.lambda > 0)) return false;
+  } else {
+    return false;
   }
-  return false;
+  auto num = [](const std::string& t, std::size_t skip) { return std::atof(t.c_str() + skip); };
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::string& t = parts[i];
+    if (t.rfind("near", 0) == 0) {
+      o.fusion_nearest = static_cast<int>(num(t, 4));
+    } else if (t.rfind("cal", 0) == 0 || t.rfind("orc", 0) == 0) {
+      if (cal == nullptr) return false;
+      const ExactGpFit& f = cal->get(static_cast<int>(num(t, 3)), t[0] == 'o');
+      o.hyper_log_ell.assign(f.log_ell.data(), f.log_ell.data() + f.log_ell.size());
+      o.hyper_log_sf2 = f.log_sf2;
+      o.hyper_log_sn2 = f.log_sn2;
+      o.initial_lengthscale = 0.0;
+    } else if (t.rfind("warm", 0) == 0) {
+      o.shared_hyper_after = static_cast<long>(num(t, 4));
+    } else if (t.rfind("fzit", 0) == 0) {
+      o.frozen_iterations = static_cast<int>(num(t, 4));
+    } else if (t == "freeze") {
+      o.freeze_hyper = true;
+    } else if (t == "fixz") {
+      o.freeze_inducing = true;
+    } else if (t == "noellcap") {
+      o.ell_bound_from_lambda = false;
+    } else if (t.rfind("it", 0) == 0) {
+      o.max_iterations = static_cast<int>(num(t, 2));
+    } else if (t.rfind("prior", 0) == 0) {
+      o.log_prior_std = num(t, 5);
+    } else if (t.rfind("lam", 0) == 0) {
+      o.lambda = num(t, 3);
+    } else if (t.rfind("m", 0) == 0) {
+      M = static_cast<int>(num(t, 1));
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Per-dimension median of each expert's theta (and its spread): compare with the exact GP's.
+void print_expert_theta(const StreamResult& r) {
+  if (r.theta.empty()) return;
+  const std::size_t cols = r.theta[0].size();
+  std::vector<double> med(cols), lo(cols), hi(cols);
+  for (std::size_t c = 0; c < cols; ++c) {
+    std::vector<double> v;
+    for (const auto& t : r.theta) v.push_back(t[c]);
+    std::sort(v.begin(), v.end());
+    med[c] = v[v.size() / 2];
+    lo[c] = v[v.size() / 10];
+    hi[c] = v[(v.size() * 9) / 10];
+  }
+  std::vector<double> ell(med.begin() + 1, med.begin() + 1 + kInputs);
+  print_theta((r.opt.name + " median").c_str(), med[0], ell, med[kInputs + 1]);
+  std::vector<double> ello(lo.begin() + 1, lo.begin() + 1 + kInputs);
+  std::vector<double> ellhi(hi.begin() + 1, hi.begin() + 1 + kInputs);
+  print_theta("  p10", lo[0], ello, lo[kInputs + 1]);
+  print_theta("  p90", hi[0], ellhi, hi[kInputs + 1]);
+  std::printf("  samples per expert: median %.0f, p10 %.0f, p90 %.0f\n", med[cols - 1],
+              lo[cols - 1], hi[cols - 1]);
 }
 
 void report_stream(Out& out, const std::string& set, const StreamResult& r, const char* kind) {
@@ -328,16 +456,24 @@ int main(int argc, char** argv) {
              std::to_string(ds.train.n) + ",\"test\":" + std::to_string(ds.test.n) +
              ",\"held_out\":" + std::to_string(ds.n_held_out) + "}");
     linear_baseline(out, ds, {0});
+    Calibration cal;
+    cal.ds = &ds;
+    cal.evals = a.exact_evals;
     for (const auto& v : split(a.variants)) {
       StreamOptions o;
       int M = 50;
-      if (!variant(v, o, M)) {
+      if (!variant(v, o, M, &cal)) {
         std::fprintf(stderr, "ogpoe-sarcos: unknown variant '%s'\n", v.c_str());
         return 2;
       }
+      o.nearest_scores = a.nearest;
       StreamResult r;
-      run_shape(M, 1, ds, o, r);
+      if (!run_shape(M, 1, ds, o, r)) {
+        std::printf("%s: M = %d not built (OGPOE_SARCOS_SWEEP_SHAPES=OFF)\n", v.c_str(), M);
+        continue;
+      }
       report_stream(out, ds.name, r, "stream");
+      if (a.theta) print_expert_theta(r);
     }
     if (a.joints7) {
       // All 7 joints: one model with R = 7 shared outputs (one partition, one kernel and one set
@@ -347,7 +483,7 @@ int main(int argc, char** argv) {
       for (const char* v : {"paper"}) {
         StreamOptions o;
         int M = 50;
-        variant(v, o, M);
+        variant(v, o, M, nullptr);
         o.joints = {0, 1, 2, 3, 4, 5, 6};
         o.all_fusions = false;
         o.name = std::string(v) + "-7joints";

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,8 +52,21 @@ struct StreamOptions {
   /// the library's automatic start (l = lambda, which is useless for lambda = infinity).
   double initial_lengthscale = 0.0;
   bool freeze_inducing = false;
+  /// Fuse only the n experts nearest the query (OgpoeConfig::fusion_nearest; 0: all, the paper).
+  int fusion_nearest = 0;
+  /// Given starting hyperparameters (standardised units), e.g. an exact-GP fit on a calibration
+  /// stretch; empty log_ell: the library's automatic start (or initial_lengthscale).
+  std::vector<double> hyper_log_ell;
+  double hyper_log_sf2 = 0.0, hyper_log_sn2 = -4.6;
+  bool freeze_hyper = false;  ///< ExpertFitOptions::freeze_hyperparameters
+  /// OgpoeConfig::shared_hyper_after_samples / frozen_max_iterations (0: the paper).
+  long shared_hyper_after = 0;
+  int frozen_iterations = 0;
   bool prequential = true;
   bool all_fusions = true;
+  /// Also score gPoE and rBCM fused over only the n nearest experts, for each n here (the same
+  /// trained model: fusion does not affect training). Named "gpoe@n", "rbcm@n".
+  std::vector<int> nearest_scores;
 };
 
 struct Scores {
@@ -106,6 +121,8 @@ struct StreamResult {
   std::vector<std::pair<std::string, Scores>> fusion_scores;  ///< first: the configured rule
   std::vector<double> preq_rmse, preq_nmse;  ///< over every training row after the first batch
   std::vector<int> k_trace;                  ///< K after each batch
+  /// Per expert: log sf2, log l_1..l_D, log sn2, samples seen (diagnostics: theta per expert).
+  std::vector<std::vector<double>> theta;
 };
 
 template <int M, int R>
@@ -148,7 +165,24 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     cfg.initial_hyper.kernel.log_ell.setConstant(std::log(o.initial_lengthscale));
     cfg.initial_hyper.log_sn2 = std::log(0.01);
   }
-  model->configure(cfg);
+  if (o.hyper_log_ell.size() == static_cast<std::size_t>(kInputs)) {
+    cfg.auto_initial_hyperparameters = false;
+    cfg.initial_hyper.kernel.log_sf2 = o.hyper_log_sf2;
+    for (int d = 0; d < kInputs; ++d)
+      cfg.initial_hyper.kernel.log_ell(d) = o.hyper_log_ell[static_cast<std::size_t>(d)];
+    cfg.initial_hyper.log_sn2 = o.hyper_log_sn2;
+    // Keep the given point inside the box the fit allows (the l <= 2 lambda cap may not).
+    if (o.freeze_hyper) cfg.lengthscale_bound_from_lambda = false;
+  }
+  cfg.fit.freeze_hyperparameters = o.freeze_hyper;
+  cfg.fusion_nearest = o.fusion_nearest;
+  cfg.shared_hyper_after_samples = o.shared_hyper_after;
+  cfg.frozen_max_iterations = o.frozen_iterations;
+  if (model->configure(cfg) != ogpoe::Status::Ok) {
+    std::fprintf(stderr, "sarcos: variant '%s': the model rejected its configuration\n",
+                 o.name.c_str());
+    std::abort();
+  }
 
   auto predict_data = [&](const double* x, ogpoe::FusionRule rule, double* out) {
     const auto p = model->predict(x, rule);
@@ -196,6 +230,14 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   res.K = model->experts();
   res.capacity_hits = model->capacity_hits();
   res.failed_updates = model->failed_updates();
+  for (int k = 0; k < model->experts(); ++k) {
+    const auto& h = model->expert(k).hyper;
+    std::vector<double> t{h.kernel.log_sf2};
+    for (int d = 0; d < kInputs; ++d) t.push_back(h.kernel.log_ell(d));
+    t.push_back(h.log_sn2);
+    t.push_back(static_cast<double>(model->expert(k).samples_seen));
+    res.theta.push_back(t);
+  }
   for (int r = 0; r < R; ++r) {
     const auto ur = static_cast<std::size_t>(r);
     const double mu = psum[ur] / std::max(1L, pn);
@@ -222,6 +264,19 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     res.fusion_scores.emplace_back(ogpoe::to_string(rule), score(ds, o.joints, P));
   }
   res.predict_us = summarize3(pus);
+  for (int nn : o.nearest_scores) {
+    model->set_fusion_nearest(nn);
+    for (auto rule : {ogpoe::FusionRule::GPoE, ogpoe::FusionRule::RBCM}) {
+      for (int i = 0; i < ds.test.n; ++i) {
+        double x[kInputs];
+        for (int d = 0; d < kInputs; ++d) x[d] = ds.test.row(i)[d];
+        predict_data(x, rule, &P[static_cast<std::size_t>(i) * R]);
+      }
+      res.fusion_scores.emplace_back(std::string(ogpoe::to_string(rule)) + "@" + std::to_string(nn),
+                                     score(ds, o.joints, P));
+    }
+  }
+  model->set_fusion_nearest(o.fusion_nearest);
   return res;
 }
 

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -283,6 +285,123 @@ TEST(OgpoeModel, HybridModeAddsTheMeanFunctionOnce) {
     x = 40.0;
     EXPECT_NEAR(model.predict(&x, r).mean(0), ogpoe::toy::sinc(40.0), 1e-6);
   }
+}
+
+// --- Options added for SARCOS (issue 6): nearest-n fusion, shared-hyperparameter schedule ---
+TEST(OgpoeModel, FusionOverTheNearestExpertsMatchesFusingThemByHand) {
+  static ToyModel model;
+  static ToyModel::Snapshot snap;
+  model = ToyModel{};
+  ASSERT_EQ(model.configure(toy_config(0.3)), Status::Ok);
+  run_toy(model, 4, FusionRule::GPoE);
+  const int K = model.experts();
+  ASSERT_GE(K, 4);
+  const double inv_scale = 1.0 / toy_config().input_scale(0);
+  for (double x = -5.0; x <= 5.0; x += 0.53) {
+    // The two experts whose cluster means are nearest x (scaled input space), fused by hand.
+    int order[kK];
+    for (int k = 0; k < K; ++k) order[k] = k;
+    const double xs = x * inv_scale;
+    std::sort(order, order + K, [&](int a, int b) {
+      return std::fabs(model.cluster_mean(a)(0) - xs) < std::fabs(model.cluster_mean(b)(0) - xs);
+    });
+    ogpoe::ExpertOpinion<1> ops[2];
+    for (int i = 0; i < 2; ++i) {
+      const auto p = model.predict_expert(order[i], &x);
+      ops[i].mean = p.mean;
+      ops[i].latent_variance = p.latent_variance;
+      ops[i].prior_variance = p.prior_variance;
+      ops[i].noise_variance = p.noise_variance;
+      const double d = model.cluster_mean(order[i])(0) - xs;
+      ops[i].squared_distance = d * d;
+    }
+    model.set_fusion_nearest(2);
+    for (FusionRule r : {FusionRule::GPoE, FusionRule::RBCM, FusionRule::MoE}) {
+      const auto want = ogpoe::fuse(ops, 2, r, 0.3);
+      const auto got = model.predict(&x, r);
+      EXPECT_NEAR(got.mean(0), want.mean(0), 1e-12) << "x " << x;
+      EXPECT_NEAR(got.latent_variance, want.latent_variance, 1e-12) << "x " << x;
+    }
+    // The snapshot carries the setting.
+    model.export_snapshot(snap);
+    EXPECT_EQ(snap.predict_fused(&x, FusionRule::GPoE).mean(0),
+              model.predict(&x, FusionRule::GPoE).mean(0));
+    // n = 1 is the nearest local expert; n >= K (and 0) is every expert.
+    model.set_fusion_nearest(1);
+    EXPECT_EQ(model.predict(&x, FusionRule::GPoE).mean(0),
+              model.predict(&x, FusionRule::NLE).mean(0));
+    model.set_fusion_nearest(0);
+    const double all = model.predict(&x, FusionRule::GPoE).mean(0);
+    model.set_fusion_nearest(K + 3);
+    EXPECT_EQ(model.predict(&x, FusionRule::GPoE).mean(0), all);
+    model.set_fusion_nearest(0);
+  }
+  auto bad = toy_config();
+  bad.fusion_nearest = -1;
+  static ToyModel fresh;
+  fresh = ToyModel{};
+  EXPECT_EQ(fresh.configure(bad), Status::InvalidArgument);
+}
+
+TEST(OgpoeModel, SharedHyperparametersFreezeAfterTheWarmUp) {
+  static ToyModel model, copy;
+  model = ToyModel{};
+  auto c = toy_config();
+  c.shared_hyper_after_samples = 200;  // 10 batches of 20
+  ASSERT_EQ(model.configure(c), Status::Ok);
+  const ogpoe::toy::SincStream s(5);
+  constexpr int kBatches = ogpoe::toy::SincStream::kTrain / kB;
+  static std::uint8_t buf[1 << 20];
+  std::size_t saved = 0;
+  std::vector<long> seen_at_freeze;
+  for (int b = 0; b < kBatches; ++b) {
+    ogpoe::BatchReport rep;
+    ASSERT_EQ(model.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB, &rep), Status::Ok);
+    if (b < 10) {
+      EXPECT_FALSE(model.hyperparameters_frozen()) << "batch " << b;
+      EXPECT_GT(rep.iterations, 0) << "batch " << b;  // theta and Z are optimised
+    } else {
+      EXPECT_TRUE(model.hyperparameters_frozen()) << "batch " << b;
+      EXPECT_EQ(rep.iterations, 0) << "batch " << b;  // greedy Z, closed-form q(u)
+    }
+    if (b == 9)
+      for (int k = 0; k < model.experts(); ++k)
+        seen_at_freeze.push_back(model.expert(k).samples_seen);
+    if (b == 12) {
+      saved = model.serialize(buf, sizeof buf);
+      ASSERT_GT(saved, 0u);
+    }
+  }
+  // Every expert updated after the warm-up (or opened after it) has the one shared theta.
+  const auto& shared = model.shared_hyperparameters();
+  int updated_after = 0;
+  for (int k = 0; k < model.experts(); ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    if (uk < seen_at_freeze.size() && model.expert(k).samples_seen == seen_at_freeze[uk]) continue;
+    ++updated_after;
+    EXPECT_EQ(model.expert(k).hyper.kernel.log_sf2, shared.kernel.log_sf2) << "expert " << k;
+    EXPECT_EQ(model.expert(k).hyper.kernel.log_ell(0), shared.kernel.log_ell(0)) << "expert " << k;
+    EXPECT_EQ(model.expert(k).hyper.log_sn2, shared.log_sn2) << "expert " << k;
+  }
+  EXPECT_GE(updated_after, 2);
+  // Still a good model of the toy: the same bound as the paper's variant's median.
+  double se = 0.0;
+  for (int i = 0; i < ogpoe::toy::SincStream::kTest; ++i) {
+    const double err = model.predict(&s.x_test[static_cast<std::size_t>(i)]).mean(0) -
+                       s.y_test[static_cast<std::size_t>(i)];
+    se += err * err;
+  }
+  const double rmse = std::sqrt(se / ogpoe::toy::SincStream::kTest);
+  std::printf("shared-theta toy RMSE %.4f, %d experts\n", rmse, model.experts());
+  EXPECT_LT(rmse, OGPOE_TOY_RMSE_BOUND);
+  // The schedule's state survives a save/load: resuming gives bit-identical predictions.
+  copy = ToyModel{};
+  ASSERT_EQ(copy.deserialize(buf, saved), Status::Ok);
+  EXPECT_TRUE(copy.hyperparameters_frozen());
+  for (int b = 13; b < kBatches; ++b)
+    ASSERT_EQ(copy.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB), Status::Ok);
+  for (double x = -5.0; x <= 5.0; x += 0.37)
+    EXPECT_EQ(copy.predict(&x).mean(0), model.predict(&x).mean(0)) << "x " << x;
 }
 
 TEST(OgpoeModel, NoHeapOnAddBatchAndPredictAtSarcosShape) {

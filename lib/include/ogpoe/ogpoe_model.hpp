@@ -37,6 +37,18 @@ struct OgpoeConfig {
   bool auto_initial_hyperparameters = true;  ///< from the initial batch (docs/model.md)
   GpHyperparameters<D> initial_hyper;        ///< used when auto_initial_hyperparameters is false
   MeanFunction<D, R> mean_function;          ///< hybrid mode, in data units (not serialised)
+  /// Fuse only the n experts whose cluster means are nearest x (0: all of them, the paper). A
+  /// prediction setting like mean_function: not serialised, kept as configured on a load.
+  int fusion_nearest = 0;
+  /// Hyperparameter schedule. 0 (the paper): every update optimises theta and Z. W > 0: updates
+  /// optimise theta (and Z) only until the model has seen W samples; then theta is frozen and
+  /// shared: every expert takes the theta of the expert that has seen the most samples (the
+  /// online bound of Bui et al. 2017 re-weighs an expert's old posterior under the new theta at
+  /// its next update, as it does whenever theta moves), and later updates run at most
+  /// frozen_max_iterations L-BFGS-B iterations on Z (0: the greedy selection only, then q(u) in
+  /// closed form). docs/model.md, "Shared hyperparameters".
+  long shared_hyper_after_samples = 0;
+  int frozen_max_iterations = 0;
 };
 
 /// What one add_batch did.
@@ -71,6 +83,7 @@ class OgpoeModel {
     int count;
     long version;
     FusionRule fusion;
+    int fusion_nearest;
     double lambda;
     double offset[static_cast<std::size_t>(D)];
     double inv_scale[static_cast<std::size_t>(D)];
@@ -80,7 +93,7 @@ class OgpoeModel {
 
     Prediction predict_fused(const double* x, FusionRule rule) const noexcept {
       return fused_predict(experts, Eigen::Map<const Eigen::Matrix<double, D, K>>(means), count,
-                           rule, lambda, Eigen::Map<const Input>(offset),
+                           rule, fusion_nearest, lambda, Eigen::Map<const Input>(offset),
                            Eigen::Map<const Input>(inv_scale), mean_function, x);
     }
     /// The runtime's Learner interface: R means and R predictive variances (latent + noise).
@@ -105,6 +118,8 @@ class OgpoeModel {
   Status configure(const Config& c) noexcept {
     if (dp_.count() > 0) return Status::InvalidArgument;
     if (!(c.lambda > 0.0) || !std::isfinite(c.lambda)) return Status::InvalidArgument;
+    if (c.fusion_nearest < 0 || c.shared_hyper_after_samples < 0 || c.frozen_max_iterations < 0)
+      return Status::InvalidArgument;
     for (int d = 0; d < D; ++d)
       if (!(c.input_scale(d) > 0.0) || !std::isfinite(c.input_offset(d)))
         return Status::InvalidArgument;
@@ -128,6 +143,10 @@ class OgpoeModel {
   }
   /// The prediction rule can change at any time (it does not affect training).
   void set_fusion(FusionRule f) noexcept { cfg_.fusion = f; }
+  /// Fuse only the n nearest experts (0: all); any time, like set_fusion. Negative n is ignored.
+  void set_fusion_nearest(int n) noexcept {
+    if (n >= 0) cfg_.fusion_nearest = n;
+  }
   void set_mean_function(const MeanFunction<D, R>& m) noexcept { cfg_.mean_function = m; }
 
   /// Learns from a batch: X column-major D x n, Y column-major R x n, data units. The first batch
@@ -157,8 +176,8 @@ class OgpoeModel {
   /// Fused prediction at x (data units) with the configured rule, or with `rule`.
   Prediction predict(const double* x) const noexcept { return predict(x, cfg_.fusion); }
   Prediction predict(const double* x, FusionRule rule) const noexcept {
-    return fused_predict(predictors_, dp_.means(), dp_.count(), rule, cfg_.lambda,
-                         cfg_.input_offset, inv_scale_, cfg_.mean_function, x);
+    return fused_predict(predictors_, dp_.means(), dp_.count(), rule, cfg_.fusion_nearest,
+                         cfg_.lambda, cfg_.input_offset, inv_scale_, cfg_.mean_function, x);
   }
   /// One expert's prediction at x (data units): for the best-single-expert comparison.
   GpPrediction<R> predict_expert(int k, const double* x) const noexcept {
@@ -172,6 +191,7 @@ class OgpoeModel {
     s.count = dp_.count();
     s.version = batches_;
     s.fusion = cfg_.fusion;
+    s.fusion_nearest = cfg_.fusion_nearest;
     s.lambda = cfg_.lambda;
     Eigen::Map<Input>{s.offset} = cfg_.input_offset;
     Eigen::Map<Input>{s.inv_scale} = inv_scale_;
@@ -183,6 +203,10 @@ class OgpoeModel {
   int experts() const noexcept { return dp_.count(); }
   const Expert& expert(int k) const noexcept { return experts_[k]; }
   Input cluster_mean(int k) const noexcept { return dp_.mean(k); }
+  /// True once the shared-hyperparameter schedule has frozen theta (Config::
+  /// shared_hyper_after_samples); then shared_hyperparameters() is every updated expert's theta.
+  bool hyperparameters_frozen() const noexcept { return hyper_frozen_; }
+  const GpHyperparameters<D>& shared_hyperparameters() const noexcept { return shared_hyper_; }
   long capacity_hits() const noexcept { return capacity_hits_; }
   long rejected_batches() const noexcept { return rejected_batches_; }
   long failed_updates() const noexcept { return failed_updates_; }
@@ -191,7 +215,7 @@ class OgpoeModel {
 
   // --- Serialisation: versioned header, POD payload, CRC-32 trailer (docs/model.md).
   static constexpr std::uint32_t kMagic = 0x4550474fu;  // "OGPE"
-  static constexpr std::uint32_t kVersion = 1;
+  static constexpr std::uint32_t kVersion = 2;          ///< 2: shared-hyperparameter schedule state
 
   std::size_t serialized_size() const noexcept {
     Writer w{nullptr, 0, 0};
@@ -294,6 +318,13 @@ class OgpoeModel {
     f(s.cfg_.initial_hyper.kernel.log_sf2);
     m(s.cfg_.initial_hyper.kernel.log_ell);
     f(s.cfg_.initial_hyper.log_sn2);
+    f(s.cfg_.shared_hyper_after_samples);
+    f(s.cfg_.frozen_max_iterations);
+    f(s.hyper_frozen_);
+    f(s.frozen_fit_);
+    f(s.shared_hyper_.kernel.log_sf2);
+    m(s.shared_hyper_.kernel.log_ell);
+    f(s.shared_hyper_.log_sn2);
     f(s.capacity_hits_);
     f(s.rejected_batches_);
     f(s.failed_updates_);
@@ -360,20 +391,41 @@ class OgpoeModel {
 
   template <class TMeans, class TOffset, class TScale>
   static Prediction fused_predict(const GpPredictor<D, M, R>* predictors, const TMeans& means,
-                                  int count, FusionRule rule, double lambda, const TOffset& offset,
-                                  const TScale& inv_scale, const MeanFunction<D, R>& mean_fn,
-                                  const double* x) noexcept {
+                                  int count, FusionRule rule, int nearest, double lambda,
+                                  const TOffset& offset, const TScale& inv_scale,
+                                  const MeanFunction<D, R>& mean_fn, const double* x) noexcept {
     const Input xs = (Eigen::Map<const Input>(x) - offset).cwiseProduct(inv_scale);
     ExpertOpinion<R> ops[static_cast<std::size_t>(K)];
+    // Which experts are asked: all, or the `nearest` ones by distance to their cluster mean (an
+    // insertion sort into the first n slots: O(K n), and only n experts pay the O(M^2) predict).
+    // ops[i].squared_distance doubles as the sort key (keeps the real-time stack frame small).
+    int idx[static_cast<std::size_t>(K)];
+    const int n = nearest > 0 && nearest < count ? nearest : count;
+    int used = 0;
     for (int k = 0; k < count; ++k) {
-      const GpPrediction<R> p = predictors[k].predict(xs);
-      ops[k].mean = p.mean;
-      ops[k].latent_variance = p.latent_variance;
-      ops[k].prior_variance = p.prior_variance;
-      ops[k].noise_variance = p.noise_variance;
-      ops[k].squared_distance = (means.col(k) - xs).squaredNorm();
+      const double d = (means.col(k) - xs).squaredNorm();
+      if (n == count) {
+        idx[used] = k;
+        ops[used++].squared_distance = d;
+        continue;
+      }
+      if (used == n && !(d < ops[n - 1].squared_distance)) continue;
+      int j = used < n ? used++ : n - 1;
+      for (; j > 0 && d < ops[j - 1].squared_distance; --j) {
+        idx[j] = idx[j - 1];
+        ops[j].squared_distance = ops[j - 1].squared_distance;
+      }
+      idx[j] = k;
+      ops[j].squared_distance = d;
     }
-    Prediction out = fuse(ops, count, rule, lambda);
+    for (int i = 0; i < used; ++i) {
+      const GpPrediction<R> p = predictors[idx[i]].predict(xs);
+      ops[i].mean = p.mean;
+      ops[i].latent_variance = p.latent_variance;
+      ops[i].prior_variance = p.prior_variance;
+      ops[i].noise_variance = p.noise_variance;
+    }
+    Prediction out = fuse(ops, used, rule, lambda);
     if (mean_fn.active()) {
       double m[static_cast<std::size_t>(R)];
       mean_fn.evaluate(x, m);
@@ -443,6 +495,10 @@ class OgpoeModel {
   }
 
   Status learn(int n, BatchReport& rep) noexcept {
+    if (cfg_.shared_hyper_after_samples > 0 && !hyper_frozen_ &&
+        samples_ >= cfg_.shared_hyper_after_samples)
+      freeze_shared_hyperparameters();
+    const ExpertFitOptions& options = hyper_frozen_ ? frozen_fit_ : fit_;
     const int existing = dp_.count();
     // 1. Partition (eq. 7): means are fixed during the batch; new clusters start at their sample.
     for (int i = 0; i < n; ++i) {
@@ -478,7 +534,10 @@ class OgpoeModel {
       }
       if (m == 0) continue;
       ExpertUpdateReport ur;
-      const Status st = trainer_.update(experts_[k], Xb_.data(), Yb_.data(), m, fit_, &ur);
+      const GpHyperparameters<D> before = experts_[k].hyper;
+      if (hyper_frozen_) experts_[k].hyper = shared_hyper_;
+      const Status st = trainer_.update(experts_[k], Xb_.data(), Yb_.data(), m, options, &ur);
+      if (st != Status::Ok) experts_[k].hyper = before;  // a failed update changes nothing
       ++rep.experts_updated;
       rep.iterations += ur.iterations;
       rep.evaluations += ur.evaluations;
@@ -497,6 +556,20 @@ class OgpoeModel {
     return first_failure;
   }
 
+  // End of the warm-up: theta of the expert with the most samples becomes everyone's. It is
+  // installed in an expert at that expert's next update (until then its cache, which predicts,
+  // stays consistent with the theta it was computed with).
+  void freeze_shared_hyperparameters() noexcept {
+    int best = 0;
+    for (int k = 1; k < dp_.count(); ++k)
+      if (experts_[k].samples_seen > experts_[best].samples_seen) best = k;
+    shared_hyper_ = experts_[best].hyper;
+    frozen_fit_ = fit_;
+    frozen_fit_.freeze_hyperparameters = true;
+    frozen_fit_.max_iterations = cfg_.frozen_max_iterations;
+    hyper_frozen_ = true;
+  }
+
   int nearest_among(const Input& x, int count, double& d2) const noexcept {
     int best = 0;
     d2 = (dp_.mean(0) - x).squaredNorm();
@@ -512,6 +585,9 @@ class OgpoeModel {
 
   Config cfg_;
   ExpertFitOptions fit_;
+  ExpertFitOptions frozen_fit_;  ///< after the shared-hyperparameter warm-up
+  GpHyperparameters<D> shared_hyper_;
+  bool hyper_frozen_ = false;
   Input inv_scale_ = Input::Ones();
   DpMeans<D, K> dp_;
   Expert experts_[static_cast<std::size_t>(K)];
