@@ -19,6 +19,7 @@ set(OGPOE_EXCLUDE_COMPONENTS "" CACHE STRING "Component folders to skip")
 
 include(OgpoeWarnings)
 include(OgpoeSanitizers)
+include(OgpoeTargetArch)
 
 add_subdirectory(lib)
 

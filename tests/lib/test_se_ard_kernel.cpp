@@ -103,4 +103,115 @@ TEST(SeArdKernel, AdjointMatchesCentralDifferencesOverSeeds) {
   }
 }
 
+// Each of the partial paths (only grad_A, only grad_B, neither) gives the same numbers as the full
+// adjoint: they share K2's cross term through one product instead of two.
+TEST(SeArdKernel, PartialAdjointsEqualTheFullAdjoint) {
+  for (unsigned seed = 0; seed < 20; ++seed) {
+    std::mt19937 rng(seed);
+    const Kernel k = random_kernel(rng);
+    const MatA A = random_matrix<MatA>(rng);
+    const MatB B = random_matrix<MatB>(rng);
+    const MatK G = random_matrix<MatK>(rng);
+    MatK K;
+    k.cross(A, B, K);
+    double sf_full = 0.0;
+    Kernel::Vector ell_full = Kernel::Vector::Zero();
+    MatA gA_full = MatA::Zero();
+    MatB gB_full = MatB::Zero();
+    Eigen::MatrixBase<MatA>* pA = &gA_full;
+    Eigen::MatrixBase<MatB>* pB = &gB_full;
+    k.cross_adjoint(A, B, K, G, sf_full, ell_full, pA, pB);
+    for (int mode = 0; mode < 3; ++mode) {
+      double sf = 0.0;
+      Kernel::Vector ell = Kernel::Vector::Zero();
+      MatA gA = MatA::Zero();
+      MatB gB = MatB::Zero();
+      Eigen::MatrixBase<MatA>* qA = mode == 0 ? &gA : nullptr;
+      Eigen::MatrixBase<MatB>* qB = mode == 1 ? &gB : nullptr;
+      k.cross_adjoint(A, B, K, G, sf, ell, qA, qB);
+      EXPECT_NEAR(sf, sf_full, 1e-13) << "mode " << mode;
+      EXPECT_LT((ell - ell_full).cwiseAbs().maxCoeff(), 1e-12) << "mode " << mode;
+      if (mode == 0) {
+        EXPECT_LT((gA - gA_full).cwiseAbs().maxCoeff(), 1e-12);
+      }
+      if (mode == 1) {
+        EXPECT_LT((gB - gB_full).cwiseAbs().maxCoeff(), 1e-12);
+      }
+    }
+  }
+}
+
+// self_adjoint(A, K(A, A), G) = cross_adjoint(A, A, ...) with both input gradients summed, for a
+// non-symmetric G; and against central differences of L = sum(G .* K(A, A)).
+TEST(SeArdKernel, SelfAdjointEqualsTheSumOfBothArgumentsAndFiniteDifferences) {
+  using MatAA = Eigen::Matrix<double, NA, NA>;
+  for (unsigned seed = 0; seed < 30; ++seed) {
+    std::mt19937 rng(seed);
+    const Kernel k = random_kernel(rng);
+    const MatA A = random_matrix<MatA>(rng);
+    const MatAA G = random_matrix<MatAA>(rng);
+    MatAA K;
+    k.cross(A, A, K);
+    double sf_ref = 0.0, sf = 0.0;
+    Kernel::Vector ell_ref = Kernel::Vector::Zero(), ell = Kernel::Vector::Zero();
+    MatA g_ref = MatA::Zero(), g = MatA::Zero();
+    Eigen::MatrixBase<MatA>* p_ref = &g_ref;
+    k.cross_adjoint(A, A, K, G, sf_ref, ell_ref, p_ref, p_ref);
+    Eigen::MatrixBase<MatA>* p = &g;
+    k.self_adjoint(A, K, G, sf, ell, p);
+    EXPECT_NEAR(sf, sf_ref, 1e-12);
+    EXPECT_LT((ell - ell_ref).cwiseAbs().maxCoeff(), 1e-11);
+    EXPECT_LT((g - g_ref).cwiseAbs().maxCoeff(), 1e-11);
+    const double h = 1e-6;
+    auto loss = [&](const Kernel& kk, const MatA& AA) {
+      MatAA KK;
+      kk.cross(AA, AA, KK);
+      return G.cwiseProduct(KK).sum();
+    };
+    for (Eigen::Index i = 0; i < A.size(); ++i) {
+      MatA Ap = A, Am = A;
+      Ap(i) += h;
+      Am(i) -= h;
+      const double fd = (loss(k, Ap) - loss(k, Am)) / (2.0 * h);
+      EXPECT_NEAR(g(i), fd, 1e-6 * (1.0 + std::fabs(fd))) << "seed " << seed;
+    }
+    for (int d = 0; d < D; ++d) {
+      Kernel kp = k, km = k;
+      kp.log_ell(d) += h;
+      km.log_ell(d) -= h;
+      const double fd = (loss(kp, A) - loss(km, A)) / (2.0 * h);
+      EXPECT_NEAR(ell(d), fd, 1e-6 * (1.0 + std::fabs(fd))) << "seed " << seed;
+    }
+  }
+}
+
+// Blocks of fixed-size storage (the first n columns of a batch) give the same adjoint as the
+// fixed-size matrices of that size.
+TEST(SeArdKernel, AdjointOnBlocksOfLargerStorageEqualsFixedSize) {
+  std::mt19937 rng(7);
+  const Kernel k = random_kernel(rng);
+  const MatA A = random_matrix<MatA>(rng);
+  Eigen::Matrix<double, D, 10> Bstore = random_matrix<Eigen::Matrix<double, D, 10>>(rng);
+  Eigen::Matrix<double, NA, 10> Kstore, Gstore = random_matrix<Eigen::Matrix<double, NA, 10>>(rng);
+  const MatB B = Bstore.leftCols(NB);
+  const MatK G = Gstore.leftCols(NB);
+  MatK K = MatK::Zero();
+  Kstore.setZero();
+  k.cross(A, B, K);
+  k.cross(A, Bstore.leftCols(NB), Kstore.leftCols(NB));
+  EXPECT_EQ((K - Kstore.leftCols(NB)).cwiseAbs().maxCoeff(), 0.0);
+  double sf1 = 0.0, sf2 = 0.0;
+  Kernel::Vector e1 = Kernel::Vector::Zero(), e2 = Kernel::Vector::Zero();
+  MatA g1 = MatA::Zero(), g2 = MatA::Zero();
+  Eigen::MatrixBase<MatA>* p1 = &g1;
+  Eigen::MatrixBase<MatA>* p2 = &g2;
+  Eigen::MatrixBase<MatB>* none = nullptr;
+  k.cross_adjoint(A, B, K, G, sf1, e1, p1, none);
+  k.cross_adjoint(A, Bstore.leftCols(NB), Kstore.leftCols(NB), Gstore.leftCols(NB), sf2, e2, p2,
+                  static_cast<Eigen::MatrixBase<Eigen::Matrix<double, D, 10>>*>(nullptr));
+  EXPECT_NEAR(sf1, sf2, 1e-13);
+  EXPECT_LT((e1 - e2).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((g1 - g2).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 }  // namespace

@@ -37,6 +37,13 @@ std::string toolchain() {
   const char* arch = "other";
 #endif
   std::string v = std::string(arch) + "-" + __VERSION__;
+  // The instruction set changes the counts as much as the compiler does (OGPOE_TARGET_ARCH).
+#if defined(__AVX2__)
+  v += "-avx2";
+#endif
+#if defined(__FMA__)
+  v += "-fma";
+#endif
   for (char& c : v)
     if (c == ' ') c = '_';
   return v;

@@ -59,35 +59,83 @@ struct SeArdKernel {
   ///   K2  dL/dlog l_d   = w_d (sum_i a_di^2 rs_i + sum_j b_dj^2 cs_j - 2 a_d W b_d^T)
   ///   K3  dL/da_di      = -w_d (a_di rs_i - (B W^T)_di)
   ///   K4  dL/db_dj      =  w_d ((A W)_dj - b_dj cs_j),          w_d = 1 / l_d^2.
-  /// Cost: two D x na x nb products plus O(D (na + nb)). Arguments must be fixed-size so that the
-  /// temporaries are fixed-size (no heap); padded columns must have G = 0.
+  /// The cross term of K2 is a_d . (B W^T)_d = (A W)_d . b_d, so one D x na x nb product serves
+  /// K2 and whichever of K3/K4 is asked for; both take two. Arguments may be fixed-size or blocks
+  /// of fixed-size storage (the temporaries then have a fixed maximum size: no heap).
   template <class DA, class DB, class DK, class DG, class DGA, class DGB>
   void cross_adjoint(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                      const Eigen::MatrixBase<DK>& K, const Eigen::MatrixBase<DG>& G,
                      double& grad_log_sf2, Vector& grad_log_ell, Eigen::MatrixBase<DGA>* grad_A,
                      Eigen::MatrixBase<DGB>* grad_B) const noexcept {
-    using WType = Eigen::Matrix<double, DK::RowsAtCompileTime, DK::ColsAtCompileTime>;
-    const WType W = G.cwiseProduct(K);
-    const Eigen::Matrix<double, DK::RowsAtCompileTime, 1> rs = W.rowwise().sum();
-    const Eigen::Matrix<double, 1, DK::ColsAtCompileTime> cs = W.colwise().sum();
+    constexpr int RK = DK::RowsAtCompileTime, CK = DK::ColsAtCompileTime;
+    constexpr int MRK = DK::MaxRowsAtCompileTime, MCK = DK::MaxColsAtCompileTime;
+    const Mat<RK, CK, MRK, MCK> W = G.cwiseProduct(K);
+    const Mat<RK, 1, MRK, 1> rs = W.rowwise().sum();
+    const Mat<1, CK, 1, MCK> cs = W.colwise().sum();
     grad_log_sf2 += rs.sum();
     const Vector w = inverse_squared_lengthscales();
-    const Eigen::Matrix<double, D, DK::ColsAtCompileTime> AW = A.derived() * W;
+    Vector quad;
+    for (int d = 0; d < D; ++d)
+      quad(d) = A.row(d).array().square().matrix().dot(rs.transpose()) +
+                B.row(d).array().square().matrix().dot(cs);
+    if (grad_A != nullptr || grad_B == nullptr) {
+      Mat<D, RK, D, MRK> BWt;
+      BWt.noalias() = B.derived() * W.transpose();
+      for (int d = 0; d < D; ++d) quad(d) -= 2.0 * A.row(d).dot(BWt.row(d));
+      if (grad_A != nullptr)
+        for (int d = 0; d < D; ++d)
+          grad_A->row(d) -= w(d) * (A.row(d).cwiseProduct(rs.transpose()) - BWt.row(d));
+      if (grad_B != nullptr) {
+        Mat<D, CK, D, MCK> AW;
+        AW.noalias() = A.derived() * W;
+        for (int d = 0; d < D; ++d)
+          grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
+      }
+    } else {
+      Mat<D, CK, D, MCK> AW;
+      AW.noalias() = A.derived() * W;
+      for (int d = 0; d < D; ++d) {
+        quad(d) -= 2.0 * AW.row(d).dot(B.row(d));
+        grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
+      }
+    }
+    grad_log_ell += w.cwiseProduct(quad);
+  }
+
+  /// Adjoint of K = cross(A, A) (both arguments the same points, e.g. K_bb = k(Z, Z)): K3 and K4
+  /// summed, with S = W + W' and s = rs + cs' its row sums (docs/math.md K5):
+  ///   dL/dlog sf2 = sum_ij W_ij,   dL/dlog l_d = w_d (sum_i a_di^2 s_i - (A S)_d . a_d),
+  ///   dL/da_di    = w_d ((A S)_di - a_di s_i).
+  /// One D x na x na product instead of the four of two cross_adjoint calls; exact for any G
+  /// (symmetry of G is not assumed).
+  template <class DA, class DK, class DG, class DGA>
+  void self_adjoint(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DK>& K,
+                    const Eigen::MatrixBase<DG>& G, double& grad_log_sf2, Vector& grad_log_ell,
+                    Eigen::MatrixBase<DGA>* grad_A) const noexcept {
+    constexpr int RK = DK::RowsAtCompileTime, MRK = DK::MaxRowsAtCompileTime;
+    Mat<RK, RK, MRK, MRK> S = G.cwiseProduct(K);
+    grad_log_sf2 += S.sum();
+    S += S.transpose().eval();
+    const Mat<RK, 1, MRK, 1> s = S.rowwise().sum();
+    Mat<D, RK, D, MRK> AS;
+    AS.noalias() = A.derived() * S;
+    const Vector w = inverse_squared_lengthscales();
     for (int d = 0; d < D; ++d) {
-      const double quad = A.row(d).array().square().matrix().dot(rs.transpose()) +
-                          B.row(d).array().square().matrix().dot(cs) -
-                          2.0 * AW.row(d).dot(B.row(d));
+      const double quad =
+          A.row(d).array().square().matrix().dot(s.transpose()) - AS.row(d).dot(A.row(d));
       grad_log_ell(d) += w(d) * quad;
     }
-    if (grad_B != nullptr) {
-      for (int d = 0; d < D; ++d) grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
-    }
-    if (grad_A != nullptr) {
-      const Eigen::Matrix<double, D, DK::RowsAtCompileTime> BWt = B.derived() * W.transpose();
+    if (grad_A != nullptr)
       for (int d = 0; d < D; ++d)
-        grad_A->row(d) -= w(d) * (A.row(d).cwiseProduct(rs.transpose()) - BWt.row(d));
-    }
+        grad_A->row(d) += w(d) * (AS.row(d) - A.row(d).cwiseProduct(s.transpose()));
   }
+
+ private:
+  /// A matrix of (possibly dynamic) size with a fixed maximum: stored inline, never on the heap.
+  template <int Rows, int Cols, int MaxRows, int MaxCols>
+  using Mat = Eigen::Matrix<double, Rows, Cols,
+                            ((MaxRows == 1 && MaxCols != 1) ? Eigen::RowMajor : Eigen::ColMajor),
+                            MaxRows, MaxCols>;
 };
 
 }  // namespace ogpoe

@@ -4,8 +4,8 @@
 // the comments name them. Notation: b = new inducing inputs Z (M), a = old inducing inputs Z_a (M),
 // f = the batch (n <= MaxN inputs X, targets Y with R columns).
 //
-// Storage is padded to MaxN columns: columns n..MaxN-1 of K_bf and rows of Y are zero, so every
-// product has fixed size (no heap) and padded entries contribute exactly nothing.
+// Storage has room for MaxN columns; an evaluation touches only the batch's first n (blocks of
+// fixed-size matrices: fixed maximum size, so no heap), and costs in proportion to n.
 #pragma once
 
 #include <Eigen/Core>
@@ -90,8 +90,15 @@ class OnlineBound {
 
   /// F(theta, Z) (eq. B5) and, when grad != nullptr, its gradient (eqs. G1-G9). Returns false when
   /// a factorisation fails or a value is not finite; the workspace is then unspecified.
+  ///
+  /// Cost (docs/wcet.md): every product over the batch uses only its first n columns, and the
+  /// triangular factors enter through triangular products, so one evaluation is about
+  /// M^2 (2.5 n + 3.5 M) + D M (2 n + 3 M) multiply-adds with the gradient, less without it.
   bool evaluate(const GpHyperparameters<D>& theta, const MatDM& Z, double jitter_relative,
                 double& F, Gradient* grad) noexcept {
+    using Eigen::Lower;
+    using Eigen::StrictlyUpper;
+    using Eigen::Upper;
     const SeArdKernel<D>& kern = theta.kernel;
     const double sf2 = kern.signal_variance();
     const double sn2 = theta.noise_variance();
@@ -100,26 +107,34 @@ class OnlineBound {
     const double n = static_cast<double>(n_);
     constexpr double Rd = static_cast<double>(R);
     constexpr double kLog2Pi = 1.8378770664093453;
+    // The batch: the first n_ columns (rows of Y). Blocks of fixed-size storage keep a fixed
+    // maximum size, so Eigen's products use static workspaces (no heap).
+    const auto X = X_.leftCols(n_);
+    const auto Y = Yt_.topRows(n_);
+    auto Kbf = Kbf_.leftCols(n_);
+    auto Psif = Psif_.leftCols(n_);
 
-    // B1: K_bb + jitter, its Cholesky factor and inverse factor.
+    // B1: K_bb + jitter, its Cholesky factor and inverse factor (lower triangular).
     kern.cross(Z, Z, Kbb_);
     Kbb_.diagonal().array() += jitter_relative * sf2;
     Lb_ = Kbb_;
     if (!cholesky_in_place(Lb_)) return false;
     Lbinv_.setIdentity();
-    Lb_.template triangularView<Eigen::Lower>().solveInPlace(Lbinv_);
+    Lb_.template triangularView<Lower>().solveInPlace(Lbinv_);
 
     // B2: Psi_f = L_b^-1 K_bf / sn, G = Psi_f Psi_f' (+ Psi_a P_a Psi_a').
-    Kbf_.setZero();
-    kern.cross(Z, X_.leftCols(n_), Kbf_.leftCols(n_));
-    Psif_.noalias() = Lbinv_.template triangularView<Eigen::Lower>() * Kbf_;
-    Psif_ *= isn;
-    Gf_.noalias() = Psif_ * Psif_.transpose();
+    kern.cross(Z, X, Kbf);
+    Psif.noalias() = Lbinv_.template triangularView<Lower>() * Kbf;
+    Psif *= isn;
+    // Symmetric rank-n update: half the work of the general product.
+    Gf_.setZero();
+    Gf_.template selfadjointView<Lower>().rankUpdate(Psif);
+    Gf_.template triangularView<StrictlyUpper>() = Gf_.transpose();
     G_ = Gf_;
-    C_.noalias() = isn2 * (Kbf_ * Yt_);  // B3: c = K_bf Y / sn2 + K_ba H_a
+    C_.noalias() = isn2 * (Kbf * Y);  // B3: c = K_bf Y / sn2 + K_ba H_a
     if (has_old_) {
       kern.cross(Z, Za_, Kba_);
-      Psia_.noalias() = Lbinv_.template triangularView<Eigen::Lower>() * Kba_;
+      Psia_.noalias() = Lbinv_.template triangularView<Lower>() * Kba_;
       PsiaP_.noalias() = Psia_ * Pa_;
       G_.noalias() += PsiaP_ * Psia_.transpose();
       C_.noalias() += Kba_ * Ha_;
@@ -129,60 +144,63 @@ class OnlineBound {
     LD_.diagonal().array() += 1.0;
     if (!cholesky_in_place(LD_)) return false;
     LDinv_.setIdentity();
-    LD_.template triangularView<Eigen::Lower>().solveInPlace(LDinv_);
-    tmpMR_.noalias() = Lbinv_.template triangularView<Eigen::Lower>() * C_;
-    u_.noalias() = LDinv_.template triangularView<Eigen::Lower>() * tmpMR_;
+    LD_.template triangularView<Lower>().solveInPlace(LDinv_);
+    tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
+    u_.noalias() = LDinv_.template triangularView<Lower>() * tmpMR_;
 
     // B5: the bound.
     const double log_det_LD = LD_.diagonal().array().log().sum();
-    const double yy = Yt_.squaredNorm();
+    const double yy = Y.squaredNorm();
     const double trace_Gf = Gf_.trace();
     F = -0.5 * n * Rd * (kLog2Pi + theta.log_sn2) - 0.5 * isn2 * yy - Rd * log_det_LD +
         0.5 * u_.squaredNorm() - 0.5 * Rd * isn2 * n * sf2 + 0.5 * Rd * trace_Gf;
     if (has_old_) {
       kern.cross(Za_, Za_, Kaa_);
       Kaa_.diagonal().array() += jitter_relative * sf2;
-      tmpMM_.noalias() = Psia_.transpose() * Psia_;  // Q_aa = K_ab K_bb^-1 K_ba
-      F += -0.5 * Rd * (Pa_.cwiseProduct(Kaa_).sum() - Pa_.cwiseProduct(tmpMM_).sum()) + const_a_;
+      // tr(P_a Q_aa) with Q_aa = Psi_a' Psi_a: by cyclicity tr(Psi_a P_a Psi_a') = <Psi_a P_a,
+      // Psi_a>.
+      const double trace_PaQaa = PsiaP_.cwiseProduct(Psia_).sum();
+      F += -0.5 * Rd * (Pa_.cwiseProduct(Kaa_).sum() - trace_PaQaa) + const_a_;
     }
     if (!std::isfinite(F)) return false;
-
-    // Posterior quantities (also the gradient's building blocks).
-    tmpMR_.noalias() = LDinv_.transpose() * u_;
-    alpha_.noalias() = Lbinv_.transpose() * tmpMR_;  // alpha = A^-1 c       (P1)
-    Apinv_.noalias() = LDinv_.transpose() * LDinv_;  // A'^-1
-    tmpMM_ = MatMM::Identity() - Apinv_;
-    tmpMM2_.noalias() = tmpMM_ * Lbinv_;
-    Cvar_.noalias() = Lbinv_.transpose() * tmpMM2_;  // K^-1 - A^-1           (P2)
-    tmpMM2_.noalias() = G_ * Lbinv_;
-    Pnew_.noalias() = Lbinv_.transpose() * tmpMM2_;  // S^-1 - K^-1           (B6)
     if (grad == nullptr) return true;
 
-    // G1: dF/dK_bb = R/2 (Cvar - P_new) - 1/2 alpha alpha'.
-    Kbb_bar_ = 0.5 * Rd * (Cvar_ - Pnew_);
+    // Posterior quantities (the gradient's building blocks).
+    tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
+    alpha_.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (P1)
+    Apinv_.noalias() = LDinv_.transpose().template triangularView<Upper>() * LDinv_;  // A'^-1
+    tmpMM_ = MatMM::Identity() - Apinv_;
+    sandwich(tmpMM_, Cvar_);  // Cvar = L_b^-T (I - A'^-1) L_b^-1 = K^-1 - A^-1             (P2)
+
+    // G1: dF/dK_bb = R/2 (Cvar - P_new) - 1/2 alpha alpha', with
+    // Cvar - P_new = L_b^-T (I - A'^-1 - G) L_b^-1 (B6): one sandwich instead of two.
+    tmpMM_ -= G_;
+    sandwich(tmpMM_, Kbb_bar_);
+    Kbb_bar_ *= 0.5 * Rd;
     Kbb_bar_.noalias() -= 0.5 * alpha_ * alpha_.transpose();
     // G2: residual E = Y - K_fb alpha; dF/dK_bf = (R Cvar K_bf + alpha E') / sn2.
-    resid_ = Yt_;
-    resid_.noalias() -= Kbf_.transpose() * alpha_;
-    resid_.bottomRows(MaxN - n_).setZero();
-    Kbf_bar_.noalias() = Rd * (Cvar_ * Kbf_);
-    Kbf_bar_.noalias() += alpha_ * resid_.transpose();
-    Kbf_bar_ *= isn2;
+    auto resid = resid_.topRows(n_);
+    auto Kbf_bar = Kbf_bar_.leftCols(n_);
+    resid = Y;
+    resid.noalias() -= Kbf.transpose() * alpha_;
+    Kbf_bar.noalias() = Rd * (Cvar_ * Kbf);
+    Kbf_bar.noalias() += alpha_ * resid.transpose();
+    Kbf_bar *= isn2;
 
     grad->log_sf2 = 0.0;
     grad->log_ell.setZero();
     grad->Z.setZero();
     Eigen::MatrixBase<MatDM>* gZ = &grad->Z;
     Eigen::MatrixBase<MatDM>* no_dm = nullptr;
-    Eigen::MatrixBase<MatDN>* no_dn = nullptr;
-    // K_bb = k(Z, Z): both arguments are Z (K1-K4 with grad_A = grad_B = dF/dZ).
-    kern.cross_adjoint(Z, Z, Kbb_, Kbb_bar_, grad->log_sf2, grad->log_ell, gZ, gZ);
-    kern.cross_adjoint(Z, X_, Kbf_, Kbf_bar_, grad->log_sf2, grad->log_ell, gZ, no_dn);
+    // K_bb = k(Z, Z): its symmetric adjoint (K5) gives dF/dZ from both arguments at once.
+    kern.self_adjoint(Z, Kbb_, Kbb_bar_, grad->log_sf2, grad->log_ell, gZ);
+    kern.cross_adjoint(Z, X, Kbf, Kbf_bar, grad->log_sf2, grad->log_ell, gZ,
+                       static_cast<Eigen::MatrixBase<MatDN>*>(nullptr));
     // G3: the diagonal k_ff = sf2 enters through -R/(2 sn2) n sf2.
     grad->log_sf2 += -0.5 * Rd * isn2 * n * sf2;
     if (has_old_) {
-      // G4: dF/dK_ba = R Cvar K_ba P_a + alpha (H_a - P_a K_ab alpha)'.
-      KbaP_.noalias() = Kba_ * Pa_;
+      // G4: dF/dK_ba = R Cvar K_ba P_a + alpha (H_a - P_a K_ab alpha)'; K_ba P_a = L_b Psi_a P_a.
+      KbaP_.noalias() = Lb_.template triangularView<Lower>() * PsiaP_;
       Kba_bar_.noalias() = Rd * (Cvar_ * KbaP_);
       tmpMR_ = Ha_;
       tmpMR_.noalias() -= KbaP_.transpose() * alpha_;
@@ -190,10 +208,10 @@ class OnlineBound {
       kern.cross_adjoint(Z, Za_, Kba_, Kba_bar_, grad->log_sf2, grad->log_ell, gZ, no_dm);
       // G5: dF/dK_aa = -R/2 P_a (theta only: Z_a is fixed).
       tmpMM_ = -0.5 * Rd * Pa_;
-      kern.cross_adjoint(Za_, Za_, Kaa_, tmpMM_, grad->log_sf2, grad->log_ell, no_dm, no_dm);
+      kern.self_adjoint(Za_, Kaa_, tmpMM_, grad->log_sf2, grad->log_ell, no_dm);
     }
     // G6: dF/dlog sn2 = sn2 dF/dsn2.
-    const double dF_dsn2 = -0.5 * n * Rd * isn2 + 0.5 * isn2 * isn2 * resid_.squaredNorm() +
+    const double dF_dsn2 = -0.5 * n * Rd * isn2 + 0.5 * isn2 * isn2 * resid.squaredNorm() +
                            0.5 * Rd * isn2 * (Apinv_.cwiseProduct(Gf_).sum() - trace_Gf) +
                            0.5 * Rd * isn2 * isn2 * n * sf2;
     grad->log_sn2 = sn2 * dF_dsn2;
@@ -201,17 +219,35 @@ class OnlineBound {
            grad->log_ell.allFinite() && grad->Z.allFinite();
   }
 
-  /// The posterior of the last successful evaluate().
+  /// The posterior of the last successful evaluate() (with or without the gradient).
   void posterior(Posterior& out) const noexcept {
-    out.P = 0.5 * (Pnew_ + Pnew_.transpose());
+    using Eigen::Lower;
+    using Eigen::Upper;
+    // S^-1 - K^-1 = L_b^-T G L_b^-1                                                         (B6)
+    MatMM inner;
+    inner.noalias() = G_ * Lbinv_.template triangularView<Lower>();
+    out.P.noalias() = Lbinv_.transpose().template triangularView<Upper>() * inner;
+    out.P = 0.5 * (out.P + out.P.transpose()).eval();
     out.H.noalias() = Lbinv_.transpose() * (Lbinv_ * C_);  // K_bb^-1 c              (B7)
     out.const_term = static_cast<double>(R) * LD_.diagonal().array().log().sum() -
                      0.5 * u_.squaredNorm();  // (B8)
-    out.alpha = alpha_;
-    out.Cvar = 0.5 * (Cvar_ + Cvar_.transpose());
+    MatMR v;
+    v.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
+    out.alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * v;  // (P1)
+    MatMM I_minus_Apinv = MatMM::Identity();
+    I_minus_Apinv.noalias() -= LDinv_.transpose().template triangularView<Upper>() * LDinv_;
+    inner.noalias() = I_minus_Apinv * Lbinv_.template triangularView<Lower>();
+    out.Cvar.noalias() = Lbinv_.transpose().template triangularView<Upper>() * inner;  // (P2)
+    out.Cvar = 0.5 * (out.Cvar + out.Cvar.transpose()).eval();
   }
 
  private:
+  /// out = L_b^-T T L_b^-1 with triangular products (half the work of two general products).
+  void sandwich(const MatMM& T, MatMM& out) noexcept {
+    tmpMM2_.noalias() = T * Lbinv_.template triangularView<Eigen::Lower>();
+    out.noalias() = Lbinv_.transpose().template triangularView<Eigen::Upper>() * tmpMM2_;
+  }
+
   MatDN X_ = MatDN::Zero();
   MatNR Yt_ = MatNR::Zero();
   int n_ = 0;
@@ -221,7 +257,7 @@ class OnlineBound {
   double const_a_ = 0.0;
   bool has_old_ = false;
 
-  MatMM Kbb_, Lb_, Lbinv_, Gf_, G_, Kba_, Psia_, PsiaP_, LD_, LDinv_, Kaa_, Apinv_, Cvar_, Pnew_;
+  MatMM Kbb_, Lb_, Lbinv_, Gf_, G_, Kba_, Psia_, PsiaP_, LD_, LDinv_, Kaa_, Apinv_, Cvar_;
   MatMM Kbb_bar_, Kba_bar_, KbaP_, tmpMM_, tmpMM2_;
   MatMN Kbf_, Psif_, Kbf_bar_;
   MatMR C_, u_, alpha_, tmpMR_;
