@@ -43,6 +43,7 @@ struct ExperimentOptions {
   bool realtime = false;           ///< wall-clock 1 kHz threads (SCHED_FIFO when permitted)
   bool predict_every_tick = true;  ///< learned + hybrid prediction at the measured joints, 1 kHz
   double settle_ms = 20.0;         ///< hold after reaching a point before its measurement counts
+  int max_iterations = 60;         ///< L-BFGS-B iterations per update (ExpertFitOptions)
 };
 
 /// One step of an experiment, all positions in mm (tracker/world frame).
@@ -96,17 +97,21 @@ struct RuntimeMetrics {
   std::string stop_reason;
   double duration_s = 0;  ///< simulated (lock-step) or wall-clock (real time) run time
   double wall_s = 0;      ///< wall-clock time of the run
-  std::uint64_t ticks = 0, overruns = 0;  ///< RT cycles, missed periods (runtime counter)
-  std::uint64_t cycles_over_budget = 0;   ///< cycles whose RT work (read..write) took > 1 period
-  Quantiles cycle_us;                     ///< RT work per cycle, CLOCK_MONOTONIC
-  Quantiles wake_latency_us;              ///< real time only: wake-up - deadline
+  std::uint64_t ticks = 0, overruns = 0;     ///< RT cycles, missed periods (runtime counter)
+  std::uint64_t cycles_over_budget = 0;      ///< cycles whose RT work (read..write) took > 1 period
+  std::uint64_t cycles_over_budget_cpu = 0;  ///< the same in thread CPU time
+  Quantiles cycle_us;                        ///< RT work per cycle, CLOCK_MONOTONIC
+  Quantiles cycle_cpu_us;                    ///< RT work per cycle, CLOCK_THREAD_CPUTIME_ID
+  Quantiles wake_latency_us;                 ///< real time only: wake-up - deadline
+  std::uint64_t late_wakeups = 0;            ///< real time only: wake-ups >= 1 period late
   Quantiles learned_update_ms, learned_update_cpu_ms, hybrid_update_ms, hybrid_update_cpu_ms;
   double updates_per_s = 0;  ///< achieved: learned-model updates / run time
   Quantiles predict_learned_us, predict_hybrid_us, predict_analytical_us;
-  std::uint64_t predictions = 0;   ///< per-tick learned+hybrid predictions made by the RT loop
-  double prediction_rate_hz = 0;   ///< predictions / run time
-  Quantiles model_wait_ms;         ///< sample pushed -> snapshot with it acquired by the RT loop
-  std::uint64_t stale_points = 0;  ///< points predicted before the previous sample was learned
+  std::uint64_t predictions = 0;     ///< per-tick learned+hybrid predictions made by the RT loop
+  std::uint64_t learning_ticks = 0;  ///< cycles in the learning state (after initialisation)
+  double prediction_rate_hz = 0;     ///< predictions per second of the learning state
+  Quantiles model_wait_ms;           ///< sample pushed -> snapshot with it acquired by the RT loop
+  std::uint64_t stale_points = 0;    ///< points predicted before the previous sample was learned
   std::uint64_t init_samples = 0, batches = 0, train_failures = 0, samples_dropped = 0;
   std::uint64_t io_errors = 0, rejected_targets = 0;
 };

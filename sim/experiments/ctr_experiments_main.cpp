@@ -42,12 +42,18 @@ void print_runtime(const RuntimeMetrics& m) {
                          "RLIMIT_RTPRIO), periodic via clock_nanosleep(TIMER_ABSTIME)",
                 m.memory_locked ? "locked" : "not locked");
   std::printf(
-      "  deadline misses of the 1 kHz loop: %llu missed periods (runtime counter%s); %llu of %ld "
-      "cycles with RT work > 1 ms\n",
+      "  deadline misses of the 1 kHz loop: %llu missed periods (runtime counter%s); cycles with "
+      "RT work > 1 ms: %llu of %ld in thread CPU time, %llu in wall time (incl. preemption)\n",
       static_cast<unsigned long long>(m.overruns), m.realtime ? "" : ", simulated clock",
-      static_cast<unsigned long long>(m.cycles_over_budget), m.cycle_us.count);
-  print_q("RT work per cycle (read..write) [us]", m.cycle_us, "us");
-  if (m.realtime) print_q("wake-up latency [us]", m.wake_latency_us, "us");
+      static_cast<unsigned long long>(m.cycles_over_budget_cpu), m.cycle_us.count,
+      static_cast<unsigned long long>(m.cycles_over_budget));
+  print_q("RT work per cycle, thread CPU [us]", m.cycle_cpu_us, "us");
+  print_q("RT work per cycle, wall [us]", m.cycle_us, "us");
+  if (m.realtime) {
+    print_q("wake-up latency [us]", m.wake_latency_us, "us");
+    std::printf("  wake-ups >= 1 ms late (thread stalls): %llu\n",
+                static_cast<unsigned long long>(m.late_wakeups));
+  }
   print_q("update learned (1 sample) wall [ms]", m.learned_update_ms, "ms");
   print_q("update learned (1 sample) thread CPU [ms]", m.learned_update_cpu_ms, "ms");
   print_q("update hybrid (1 sample) wall [ms]", m.hybrid_update_ms, "ms");
@@ -58,8 +64,11 @@ void print_runtime(const RuntimeMetrics& m) {
   print_q("predict learned (RT loop) [us]", m.predict_learned_us, "us");
   print_q("predict hybrid (RT loop, +Cosserat) [us]", m.predict_hybrid_us, "us");
   print_q("predict analytical (RT loop) [us]", m.predict_analytical_us, "us");
-  std::printf("  predictions in the RT loop: %llu (learned + hybrid), %.0f Hz\n",
-              static_cast<unsigned long long>(m.predictions), m.prediction_rate_hz);
+  std::printf(
+      "  predictions in the RT loop: %llu (learned + hybrid) in %llu learning-state cycles: %.0f "
+      "Hz\n",
+      static_cast<unsigned long long>(m.predictions),
+      static_cast<unsigned long long>(m.learning_ticks), m.prediction_rate_hz);
   print_q("sample -> snapshot with it in the RT loop", m.model_wait_ms, "ms");
   std::printf(
       "  init samples %llu, batches %llu, train failures %llu, samples dropped %llu, I/O errors "
@@ -122,6 +131,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--learned-mean: constant or linear\n");
         return 2;
       }
+    } else if (std::strcmp(argv[i], "--max-iterations") == 0 && has_value) {
+      o.max_iterations = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--signal-variance-upper") == 0 && has_value) {
       o.signal_variance_upper_mm2 = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--lambda") == 0 && has_value) {
@@ -135,7 +146,7 @@ int main(int argc, char** argv) {
           stderr,
           "usage: %s [--realtime | --direct] [--quick] [--csv-dir DIR] [--learned-mean "
           "constant|linear] [--signal-variance-upper MM2] [--lambda L] [--alpha-scale RAD] "
-          "[--beta-scale M] [--no-tick-predictions]\n",
+          "[--beta-scale M] [--max-iterations N] [--no-tick-predictions]\n",
           argv[0]);
       return 2;
     }
@@ -191,7 +202,8 @@ int main(int argc, char** argv) {
   std::printf("\nDynamic load: triangle %d points x %d, obstacle on pass 1 only\n",
               3 * o.triangle_points_per_edge, o.passes);
   if (dl.steps.empty()) {
-    std::printf("  triangle trajectory failed\n");
+    std::printf("  dynamic-load run failed: %s\n",
+                dl.runtime.used ? dl.runtime.stop_reason.c_str() : "triangle trajectory");
     return 1;
   }
   for (int pass = -1; pass < o.passes; ++pass)

@@ -41,6 +41,7 @@ inline Model::Config model_config(const ExperimentOptions& o, const JointVector&
     c.input_scale(j + 3) = o.alpha_scale_rad;
   }
   c.fit.signal_variance_upper = o.signal_variance_upper_mm2;
+  c.fit.max_iterations = o.max_iterations;
   return c;
 }
 

@@ -35,10 +35,13 @@ using Snapshot = CtrLearner::Snapshot;
 constexpr std::int64_t kPeriodNs = 1000000;  // the 1 kHz loop = the master's SYNC period
 constexpr std::uint64_t kStartNs = 1000000000ULL;
 
-std::int64_t mono_ns() noexcept {
+std::int64_t clock_ns(clockid_t id) noexcept {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(id, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+std::int64_t mono_ns() noexcept {
+  return clock_ns(CLOCK_MONOTONIC);
 }
 
 // What the simulation knows about one tracker measurement (never seen by the models).
@@ -205,28 +208,67 @@ struct Durations {
   }
 };
 
-// The RT loop's real work per cycle (read .. write, CLOCK_MONOTONIC): in lock-step the loop's
-// clock is simulated, so this is what says whether each cycle fits the 1 ms period.
+// The RT loop's real work per cycle (read .. write): in lock-step the loop's clock is simulated,
+// so this is what says whether each cycle fits the 1 ms period. Wall time (CLOCK_MONOTONIC)
+// includes preemption by other processes on a shared machine; the thread's CPU time is the
+// work itself.
 class TimedIo final : public rt::RobotIo {
  public:
   explicit TimedIo(rt::HalRobotIo& io) noexcept : io_(io) {}
+  ~TimedIo() override { stop_keepalive(); }
+
+  /// Real time: between the HAL bring-up and the RT loop's first cycle (runtime set-up, thread
+  /// start, mlockall) nothing would cycle the bus, and the first cycle would see a joint state
+  /// older than the stale limit. A helper thread holds the robot (read + write of `hold` at
+  /// 1 kHz) until the RT loop's first read() takes over.
+  void start_keepalive(const rt::JointCommand& hold) {
+    hold_ = hold;
+    ka_stop_.store(false);
+    keepalive_ = std::thread([this] {
+      std::int64_t next = mono_ns();
+      while (!ka_stop_.load(std::memory_order_acquire)) {
+        rt::JointState j{};
+        rt::TrackerSample t{};
+        io_.read(j, t);
+        io_.write(hold_);
+        next += kPeriodNs;
+        while (!ka_stop_.load(std::memory_order_acquire) && mono_ns() < next) {
+          timespec ts{0, 50000};  // short slices: the hand-over waits at most this long
+          nanosleep(&ts, nullptr);
+        }
+      }
+    });
+  }
+
   rt::IoResult read(rt::JointState& joints, rt::TrackerSample& tracker) noexcept override {
+    if (keepalive_.joinable()) stop_keepalive();  // first cycle only
     t0_ = mono_ns();
+    c0_ = clock_ns(CLOCK_THREAD_CPUTIME_ID);
     return io_.read(joints, tracker);
   }
   rt::IoResult write(const rt::JointCommand& command) noexcept override {
     const rt::IoResult r = io_.write(command);
     const std::int64_t dt = mono_ns() - t0_;
+    const std::int64_t dc = clock_ns(CLOCK_THREAD_CPUTIME_ID) - c0_;
     cycle.record(dt);
+    cycle_cpu.record(dc);
     if (dt > kPeriodNs) ++over_budget;
+    if (dc > kPeriodNs) ++over_budget_cpu;
     return r;
   }
-  Durations cycle;
-  std::uint64_t over_budget = 0;
+  Durations cycle, cycle_cpu;
+  std::uint64_t over_budget = 0, over_budget_cpu = 0;
 
  private:
+  void stop_keepalive() noexcept {
+    ka_stop_.store(true, std::memory_order_release);
+    if (keepalive_.joinable()) keepalive_.join();
+  }
   rt::HalRobotIo& io_;
-  std::int64_t t0_ = 0;
+  std::int64_t t0_ = 0, c0_ = 0;
+  rt::JointCommand hold_{};
+  std::atomic<bool> ka_stop_{false};
+  std::thread keepalive_;
 };
 
 struct AppConfig {
@@ -245,18 +287,30 @@ struct AppConfig {
 // preallocated), no locks.
 class TrajectoryApp final : public rt::Application<Snapshot> {
  public:
-  TrajectoryApp(const AppConfig& c, RecordingTip& tip, const RobotDesign& design)
+  /// `rt_mean` is the hybrid snapshot's mean function context (the RT side's): the app points it
+  /// at one of its two solvers before each prediction. Init-only: primes both solvers (a cold
+  /// Cosserat solve far from its warm start path-follows for milliseconds; in the loop every
+  /// solve then starts next to its previous one).
+  TrajectoryApp(const AppConfig& c, RecordingTip& tip, const RobotDesign& design,
+                CosseratMean& rt_mean, const JointVector& start)
       : cfg_(c),
         tip_(tip),
         analytical_(design),
+        tick_solver_(design),
+        rt_mean_(rt_mean),
         total_(static_cast<int>(c.points->size()) * c.passes),
         records_(static_cast<std::size_t>(total_)),
         frames_(static_cast<std::size_t>(total_), 0) {
     model_wait_ms_.reserve(static_cast<std::size_t>(total_));
+    TipState t;
+    analytical_.solve(c.points->front(), t);
+    tick_solver_.solve(start, t);
+    rt_mean_.model = &tick_solver_;  // also for the runtime's own predict (end of initialisation)
   }
 
   void step(const rt::StepInput<Snapshot>& in, rt::StepOutput& out) noexcept override {
     const Snapshot* m = in.model;
+    ++learning_ticks;
     if (!started_) {
       for (int j = 0; j < 6; ++j) cmd_[j] = out.command.position[j];
       started_ = true;
@@ -269,6 +323,7 @@ class TrajectoryApp final : public rt::Application<Snapshot> {
       std::int64_t t1 = mono_ns();
       predict_learned.record(t1 - t0);
       t0 = t1;
+      rt_mean_.model = &tick_solver_;  // follows the measured joints
       const bool okh = m->hybrid.predict(in.joints.position, out.mean, out.variance);
       t1 = mono_ns();
       predict_hybrid.record(t1 - t0);
@@ -353,7 +408,7 @@ class TrajectoryApp final : public rt::Application<Snapshot> {
   }
 
   Durations predict_learned, predict_hybrid, predict_analytical;
-  std::uint64_t predictions = 0, stale_points = 0;
+  std::uint64_t predictions = 0, stale_points = 0, learning_ticks = 0;
   long analytical_failures = 0;
   const std::vector<double>& model_wait_ms() const noexcept { return model_wait_ms_; }
 
@@ -396,6 +451,8 @@ class TrajectoryApp final : public rt::Application<Snapshot> {
     if (m != nullptr) {
       double var[3];
       m->learned.predict(q.data(), r.predicted_mm[1], var);
+      // The hybrid mean at q is the analytical model at q: its solver has just converged there.
+      rt_mean_.model = &analytical_;
       m->hybrid.predict(q.data(), r.predicted_mm[2], var);
       r.experts_learned = m->learned.count;
       r.experts_hybrid = m->hybrid.count;
@@ -425,7 +482,9 @@ class TrajectoryApp final : public rt::Application<Snapshot> {
 
   AppConfig cfg_;
   RecordingTip& tip_;
-  CosseratModel analytical_;  ///< the RT thread's own instance (warm start)
+  CosseratModel analytical_;   ///< RT thread: follows the points (also the hybrid mean there)
+  CosseratModel tick_solver_;  ///< RT thread: follows the measured joints (hybrid mean per tick)
+  CosseratMean& rt_mean_;
   int total_;
   std::vector<StepRecord> records_;
   std::vector<std::uint32_t> frames_;
@@ -455,10 +514,20 @@ rt::RuntimeConfig runtime_config(const ExperimentOptions& o, const JointVector& 
     c.min_position[j] = co::kCtrJointTable[j].min_unit;
     c.max_position[j] = co::kCtrJointTable[j].max_unit;
   }
+  // Safety rate limits: 50 mm/s per carriage, 3 rad/s per rotation stage (the simulated drives
+  // slew far faster); the application ramps at 80 % of them.
+  for (std::size_t j = 0; j < 6; ++j) c.max_rate[j] = j < 3 ? 0.05 : 3.0;
   c.init_seed = o.seed;
   c.init_dwell_ms = static_cast<std::int64_t>(o.settle_ms);
   c.tracker_stale_ms = 100;  // 40 Hz tracker: a frame every 25 ms
   c.joint_stale_ms = 20;
+  if (o.realtime) {
+    // This shared 2-core host stalls even a SCHED_FIFO thread for up to ~100 ms at times
+    // (docs/results/ctr.md); the limits leave room for one such stall (they are counted as
+    // missed periods) instead of ending the run.
+    c.tracker_stale_ms = 300;
+    c.joint_stale_ms = 250;
+  }
   c.checkpoint_period_s = 0;
   return c;
 }
@@ -479,7 +548,9 @@ void fill_metrics(Result& res, const rt::Runtime<CtrLearner>& runtime, const Ctr
   m.wall_s = wall_s;
   m.duration_s = realtime ? wall_s : 1e-9 * static_cast<double>(m.ticks) * kPeriodNs;
   m.cycles_over_budget = io.over_budget;
+  m.cycles_over_budget_cpu = io.over_budget_cpu;
   m.cycle_us = io.cycle.quantiles_us();
+  m.cycle_cpu_us = io.cycle_cpu.quantiles_us();
   if (realtime) {
     const rt::StageCounter& w = st.timing[rt::Stage::WakeLatency];
     m.wake_latency_us.count = static_cast<long>(w.count());
@@ -487,6 +558,11 @@ void fill_metrics(Result& res, const rt::Runtime<CtrLearner>& runtime, const Ctr
     m.wake_latency_us.median = static_cast<double>(w.histogram().quantile_us(0.5));
     m.wake_latency_us.p99 = static_cast<double>(w.histogram().quantile_us(0.99));
     m.wake_latency_us.max = 1e-3 * static_cast<double>(w.max_ns());
+    // Wake-ups later than one period (each stall of the thread shows as one such wake-up; the
+    // periods it spanned are the missed periods).
+    for (std::size_t b = rt::DurationHistogram::bin_of(kPeriodNs); b < rt::DurationHistogram::kBins;
+         ++b)
+      m.late_wakeups += w.histogram().bin(b);
   }
   const CtrLearner::UpdateTimes& t = learner.update_times();
   m.learned_update_ms = quantiles(t.learned_wall);
@@ -499,7 +575,12 @@ void fill_metrics(Result& res, const rt::Runtime<CtrLearner>& runtime, const Ctr
   m.predict_hybrid_us = app.predict_hybrid.quantiles_us();
   m.predict_analytical_us = app.predict_analytical.quantiles_us();
   m.predictions = app.predictions;
-  m.prediction_rate_hz = m.duration_s > 0 ? static_cast<double>(app.predictions) / m.duration_s : 0;
+  m.learning_ticks = app.learning_ticks;
+  // Over the learning state (the initialisation has no model to predict with).
+  m.prediction_rate_hz = app.learning_ticks > 0
+                             ? 1e9 / kPeriodNs * static_cast<double>(app.predictions) /
+                                   static_cast<double>(app.learning_ticks)
+                             : 0;
   m.model_wait_ms = quantiles(app.model_wait_ms());
   m.stale_points = app.stale_points;
   m.init_samples = st.init_samples.load();
@@ -548,10 +629,14 @@ Result run_runtime(const ExperimentOptions& o, const std::vector<JointVector>& p
     return res;
   }
   TimedIo io(hal_io);
-  // The RT thread's hybrid mean: its own Cosserat solver (the worker has another).
-  CosseratModel rt_solver(design);
+  if (o.realtime) {
+    rt::JointCommand hold{};
+    for (std::size_t j = 0; j < co::kCtrJoints; ++j)
+      hold.position[j] = world->master.joint(j).actual_unit;
+    io.start_keepalive(hold);
+  }
+  // The RT thread's hybrid mean (the app gives it the RT thread's solvers; the worker has its own).
   CosseratMean rt_mean;
-  rt_mean.model = &rt_solver;
   auto learner = std::make_unique<CtrLearner>(o, offset, design, &rt_mean, total + 16);
   AppConfig ac;
   ac.points = &points;
@@ -562,7 +647,7 @@ Result run_runtime(const ExperimentOptions& o, const std::vector<JointVector>& p
   ac.settle_ns = static_cast<std::int64_t>(o.settle_ms * 1e6);
   ac.predict_every_tick = o.predict_every_tick;
   for (int k = 0; k < 3; ++k) ac.base_in_tracker_m[k] = world->tracker_params.base_in_tracker_m[k];
-  auto app = std::make_unique<TrajectoryApp>(ac, world->tip, design);
+  auto app = std::make_unique<TrajectoryApp>(ac, world->tip, design, rt_mean, start);
   std::string log;
   rt::Runtime<CtrLearner> runtime(cfg, *learner, io, *app,
                                   [&log](const std::string& msg) { log += msg + "\n"; });
