@@ -19,23 +19,36 @@ def load(path):
         return [json.loads(line) for line in f if line.strip()]
 
 
+def first_fusion(r):
+    """The configured rule's scores (the first entry: 'gpoe', or 'gpoe@3' for nearest-n)."""
+    name = next(iter(r["fusion"]))
+    return name, r["fusion"][name]
+
+
 def sweep_plot(rows, kind, key, xlabel, out, title):
-    pts = sorted((r[key], r["fusion"]["gpoe"]["rmse_all"][0], r["fusion"]["gpoe"]["rmse_held"][0],
-                  r["K"]) for r in rows if r.get("kind") == kind)
-    if not pts:
+    """One line per variant (paper, shared): RMSE on all / held-out test rows, and K."""
+    sel = [r for r in rows if r.get("kind") == kind]
+    if not sel:
         return False
-    x = [p[0] for p in pts]
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    ax.plot(x, [p[1] for p in pts], "o-", label="RMSE, all test rows")
-    ax.plot(x, [p[2] for p in pts], "s--", label="RMSE, held-out rows")
+    fig, ax = plt.subplots(figsize=(6.0, 3.9))
+    ax2 = ax.twinx()
+    for i, name in enumerate(sorted({r["name"] for r in sel})):
+        pts = sorted((r[key], first_fusion(r)[1]["rmse_all"][0], first_fusion(r)[1]["rmse_held"][0],
+                      r["K"], first_fusion(r)[0], r["lambda"]) for r in sel if r["name"] == name)
+        x = [p[0] for p in pts]
+        label = name.split("-")[-1]
+        extra = f", lambda {pts[0][5]:g}" if key == "M" else ""
+        c = f"C{i}"
+        ax.plot(x, [p[1] for p in pts], "o-", color=c,
+                label=f"{label} ({pts[0][4]}{extra}): RMSE all")
+        ax.plot(x, [p[2] for p in pts], "s--", color=c, alpha=0.6, label=f"{label}: RMSE held-out")
+        ax2.plot(x, [p[3] for p in pts], "^:", color=c, alpha=0.5, label=f"{label}: K")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("RMSE torque 1 [Nm]")
-    ax2 = ax.twinx()
-    ax2.plot(x, [p[3] for p in pts], "^:", color="gray", label="K")
-    ax2.set_ylabel("experts K")
+    ax2.set_ylabel("experts K (dotted)")
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="best")
+    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="best")
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -58,8 +71,8 @@ def table(rows, set_name):
                   f"{s['rmse_all'][0]:.3f} | {s['rmse_held'][0]:.3f} | | {r['seconds']:.1f} | | | | |")
         elif r["kind"] == "stream":
             u, p = r["update_ms"], r["predict_us"]
-            for fname, s in r["fusion"].items():
-                first = fname == "gpoe"
+            for i, (fname, s) in enumerate(r["fusion"].items()):
+                first = i == 0
                 cost = (f"{r['K']} | {r['train_seconds']:.1f} | {u['median']:.1f}/{u['p99']:.1f}/"
                         f"{u['max']:.1f} | {p['median']:.1f} | {r['prequential_nmse'][0]:.4f} | "
                         f"{r['sizeof'] / 1e6:.1f} MB" if first else " | | | | | ")
@@ -67,7 +80,7 @@ def table(rows, set_name):
                       f"{s['nmse_all'][0]:.4f} | {s['nmse_held'][0]:.4f} | {s['rmse_all'][0]:.3f} | "
                       f"{s['rmse_held'][0]:.3f} | {cost} |")
         elif r["kind"] == "joints7":
-            s = r["fusion"]["gpoe"]
+            s = first_fusion(r)[1]
             print(f"| {r['name']} (R=7 shared) nMSE per joint | " +
                   " ".join(f"{v:.4f}" for v in s["nmse_all"]) + " | " +
                   " ".join(f"{v:.4f}" for v in s["nmse_held"]) + f" | | | {r['K']} | "
@@ -84,11 +97,11 @@ def main():
         sub = [r for r in rows if r["set"] == s]
         if sweep_plot(sub, "sweep_lambda", "lambda", "lambda (M = 50)",
                       os.path.join(sys.argv[2], f"{s}_fig3_lambda.png"),
-                      f"{s}: lambda sweep, M = 50, batches of 100"):
+                      f"{s}: lambda sweep, M = 50, batches of 100, one pass"):
             print(f"wrote {s}_fig3_lambda.png")
-        if sweep_plot(sub, "sweep_M", "M", "M inducing points (lambda = 3.5)",
+        if sweep_plot(sub, "sweep_M", "M", "M inducing points (at each variant's best lambda)",
                       os.path.join(sys.argv[2], f"{s}_fig3_M.png"),
-                      f"{s}: M sweep, lambda = 3.5"):
+                      f"{s}: M sweep at the best lambda of each variant's sweep"):
             print(f"wrote {s}_fig3_M.png")
         table(rows, s)
 

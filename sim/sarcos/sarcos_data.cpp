@@ -151,6 +151,15 @@ void truncate_train(DataSet& ds, int rows) {
   ds.train.v.resize(static_cast<std::size_t>(rows) * kCols);
 }
 
+void truncate_test(DataSet& ds, int rows) {
+  if (rows <= 0 || rows >= ds.test.n) return;
+  ds.test.n = rows;
+  ds.test.v.resize(static_cast<std::size_t>(rows) * kCols);
+  ds.held_out.resize(static_cast<std::size_t>(rows));
+  ds.n_held_out = 0;
+  for (char h : ds.held_out) ds.n_held_out += h != 0 ? 1 : 0;
+}
+
 void column_stats(const Table& t, std::vector<double>& mean, std::vector<double>& std_dev) {
   mean.assign(kCols, 0.0);
   std_dev.assign(kCols, 1.0);

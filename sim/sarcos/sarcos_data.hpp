@@ -39,6 +39,10 @@ bool load_data_set(const std::string& dir, const std::string& which, DataSet& ds
 /// The first `rows` training rows only (CI-sized runs); the test set is kept.
 void truncate_train(DataSet& ds, int rows);
 
+/// The first `rows` test rows only (the held-out mask follows). On real SARCOS test row 2j is
+/// training row 5j, so 1,200 test rows cover the stretch of the first 3,000 training rows.
+void truncate_test(DataSet& ds, int rows);
+
 /// Per-column mean and standard deviation (ddof = 1) of the training table, as the stream tool's
 /// --standardize computes them.
 void column_stats(const Table& t, std::vector<double>& mean, std::vector<double>& std_dev);

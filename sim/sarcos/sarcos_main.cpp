@@ -24,8 +24,9 @@ namespace {
 using namespace sarcos;
 
 struct Args {
-  std::string data_dir, json, sets = "real,gpml", variants = "paper,single,lambda3.0";
-  int rows = 0;
+  std::string data_dir, json, sets = "real,gpml",
+                              variants = "paper,single,lambda3.0,shared,single+warm1000";
+  int rows = 0, test_rows = 0;
   int M = 50;
   bool sweep = false, joints7 = true, theta = false;
   std::vector<int> exact{2000, 4000};
@@ -46,13 +47,20 @@ std::vector<std::string> split(const std::string& s) {
 }
 
 const char* kUsage =
-    "ogpoe-sarcos [--data-dir DIR] [--sets real,gpml] [--rows N] [--variants LIST] [--sweep]\n"
-    "             [--no-joints7] [--exact N1,N2|none] [--exact-evals E] [--exact-fit-n N]\n"
+    "ogpoe-sarcos [--data-dir DIR] [--sets real,gpml] [--rows N] [--test-rows N] [--variants "
+    "LIST]\n"
+    "             [--sweep] [--no-joints7] [--exact N1,N2|none] [--exact-evals E] [--exact-fit-n "
+    "N]\n"
     "             [--exact-refine E] [--seed S] [--json OUT]\n"
     "  DIR (or OGPOE_DATA_DIR) holds sarcos_real/ and sarcos/ (see docs/results/sarcos.md).\n"
     "  variants: paper (M=50, lambda=3.5, radius rule, l <= 2 lambda), single (lambda=inf, K=1),\n"
+    "            shared (lambda 2, theta shared and frozen after 1,000 samples, gPoE of 3 "
+    "nearest),\n"
     "            coarse (lambda 5, no l cap), noellcap, prior, sqrule,\n"
-    "            lambdaX.Y (the paper's variant with lambda X.Y)\n";
+    "            lambdaX.Y (the paper's variant with lambda X.Y); modifiers joined by '+':\n"
+    "            nearN warmN fzitN calN orcN freeze fixz itN priorS noellcap lamX mN\n"
+    "            sfmaxX snmaxX ellmaxX (upper bounds of sf2, sn2, l)\n"
+    "  --near N1,N2  also score gPoE/rBCM over the N nearest experts   --theta  print theta\n";
 
 bool parse(int argc, char** argv, Args& a) {
   if (const char* e = std::getenv("OGPOE_DATA_DIR")) a.data_dir = e;
@@ -69,6 +77,8 @@ bool parse(int argc, char** argv, Args& a) {
       a.variants = val();
     else if (k == "--rows")
       a.rows = std::atoi(val().c_str());
+    else if (k == "--test-rows")
+      a.test_rows = std::atoi(val().c_str());
     else if (k == "--sweep")
       a.sweep = true;
     else if (k == "--near") {
@@ -179,6 +189,7 @@ void print_theta(const char* what, double log_sf2, const std::vector<double>& lo
 //   orcN   ... on N random training rows (oracle: diagnostics only, it sees the whole trajectory)
 //   freeze keep theta fixed (ExpertFitOptions::freeze_hyperparameters)   fixz   freeze Z
 //   priorS log-theta prior std S                          noellcap  no l <= 2 lambda
+//   sfmaxX snmaxX ellmaxX  upper bounds of sf2, sn2, l (standardised units)
 //   warmN  theta learnt until N samples, then shared and frozen (OgpoeConfig::
 //          shared_hyper_after_samples)                     fzitN   Z iterations after that
 struct Calibration {
@@ -220,6 +231,13 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
     o.kmax = 1;
     o.initial_lengthscale = 3.5;  // the paper's experts start at l = lambda = 3.5
     o.all_fusions = false;
+  } else if (v == "shared") {
+    // The best fully online variant measured (docs/results/sarcos.md): lambda 2, theta learnt
+    // by the experts over the first 1,000 samples then shared and frozen (greedy Z, closed-form
+    // q(u) afterwards), gPoE over the 3 nearest experts.
+    o.lambda = 2.0;
+    o.shared_hyper_after = 1000;
+    o.fusion_nearest = 3;
   } else if (v == "noellcap") {
     o.ell_bound_from_lambda = false;
   } else if (v == "prior") {
@@ -249,6 +267,12 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.initial_lengthscale = 0.0;
     } else if (t.rfind("warm", 0) == 0) {
       o.shared_hyper_after = static_cast<long>(num(t, 4));
+    } else if (t.rfind("sfmax", 0) == 0) {
+      o.signal_variance_upper = num(t, 5);
+    } else if (t.rfind("snmax", 0) == 0) {
+      o.noise_variance_upper = num(t, 5);
+    } else if (t.rfind("ellmax", 0) == 0) {
+      o.lengthscale_upper = num(t, 6);
     } else if (t.rfind("fzit", 0) == 0) {
       o.frozen_iterations = static_cast<int>(num(t, 4));
     } else if (t == "freeze") {
@@ -449,6 +473,7 @@ int main(int argc, char** argv) {
       continue;
     }
     truncate_train(ds, a.rows);
+    truncate_test(ds, a.test_rows);
     ++ran;
     std::printf("%s: %d training rows (file order), %d test rows (%d not in the training set)\n",
                 ds.name.c_str(), ds.train.n, ds.test.n, ds.n_held_out);
@@ -480,7 +505,7 @@ int main(int argc, char** argv) {
       // of inducing inputs per expert: 1/7 of the cost of 7 models; the torques are standardised
       // per joint so one signal variance fits them all).
       linear_baseline(out, ds, {0, 1, 2, 3, 4, 5, 6});
-      for (const char* v : {"paper"}) {
+      for (const char* v : {"paper", "shared"}) {
         StreamOptions o;
         int M = 50;
         variant(v, o, M, nullptr);
@@ -493,28 +518,50 @@ int main(int argc, char** argv) {
       }
     }
     if (a.sweep) {
-      // Fig. 3: lambda sweep at M = 50, then M sweep at the paper's lambda.
-      for (double lam : {3.25, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0}) {
-        StreamOptions o;
-        o.lambda = lam;
-        o.all_fusions = false;
-        o.prequential = false;
-        o.name = "sweep-lambda";
-        StreamResult r;
-        run_shape(50, 1, ds, o, r);
-        report_stream(out, ds.name, r, "sweep_lambda");
-      }
-      for (int M : {20, 30, 40, 50, 60, 70}) {
-        StreamOptions o;
-        o.all_fusions = false;
-        o.prequential = false;
-        o.name = "sweep-M";
-        StreamResult r;
-        if (!run_shape(M, 1, ds, o, r)) {
-          std::printf("M = %d not built (OGPOE_SARCOS_SWEEP_SHAPES=OFF)\n", M);
-          continue;
+      // Fig. 3: for the paper's variant and the shared-theta variant, the lambda sweep at M = 50,
+      // then the M sweep at the lambda with the lowest RMSE in that sweep. The paper's range is
+      // [3.25, 7]; the shared variant's best lambda is below it, so its sweep starts at 1.5.
+      struct Sweep {
+        const char* base;
+        std::vector<double> lambdas;
+      };
+      const Sweep sweeps[] = {{"paper", {3.25, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0}},
+                              {"shared", {1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 7.0}}};
+      for (const Sweep& sw : sweeps) {
+        double best_lambda = 0.0, best_rmse = 1e300;
+        for (double lam : sw.lambdas) {
+          StreamOptions o;
+          int M = 50;
+          variant(sw.base, o, M, nullptr);
+          o.lambda = lam;
+          o.all_fusions = false;
+          o.prequential = false;
+          o.name = std::string("sweep-lambda-") + sw.base;
+          StreamResult r;
+          run_shape(50, 1, ds, o, r);
+          report_stream(out, ds.name, r, "sweep_lambda");
+          if (r.fusion_scores[0].second.rmse_all[0] < best_rmse) {
+            best_rmse = r.fusion_scores[0].second.rmse_all[0];
+            best_lambda = lam;
+          }
         }
-        report_stream(out, ds.name, r, "sweep_M");
+        std::printf("%s: best lambda %.3g (RMSE %.4f): M sweep there\n", sw.base, best_lambda,
+                    best_rmse);
+        for (int M : {20, 30, 40, 50, 60, 70}) {
+          StreamOptions o;
+          int m50 = 50;
+          variant(sw.base, o, m50, nullptr);
+          o.lambda = best_lambda;
+          o.all_fusions = false;
+          o.prequential = false;
+          o.name = std::string("sweep-M-") + sw.base;
+          StreamResult r;
+          if (!run_shape(M, 1, ds, o, r)) {
+            std::printf("M = %d not built (OGPOE_SARCOS_SWEEP_SHAPES=OFF)\n", M);
+            continue;
+          }
+          report_stream(out, ds.name, r, "sweep_M");
+        }
       }
     }
     if (!a.exact.empty()) exact_baselines(out, ds, a);

@@ -18,7 +18,8 @@
 
 namespace sarcos {
 
-inline constexpr int kMaxExperts = 256;  // the reference opens ~80 at lambda 3.5 (issue 6)
+inline constexpr int kMaxExperts =
+    512;  // lambda 3.5 opens 82, lambda 2.0 about 300 (docs/results/sarcos.md)
 inline constexpr int kMaxBatch = 200;
 
 struct Summary3 {
@@ -61,6 +62,8 @@ struct StreamOptions {
   bool freeze_hyper = false;  ///< ExpertFitOptions::freeze_hyperparameters
   /// OgpoeConfig::shared_hyper_after_samples / frozen_max_iterations (0: the paper).
   long shared_hyper_after = 0;
+  /// > 0: ExpertFitOptions upper bounds (standardised units; library defaults 1e2, 1e1, inf).
+  double signal_variance_upper = 0.0, noise_variance_upper = 0.0, lengthscale_upper = 0.0;
   int frozen_iterations = 0;
   bool prequential = true;
   bool all_fusions = true;
@@ -175,6 +178,9 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     if (o.freeze_hyper) cfg.lengthscale_bound_from_lambda = false;
   }
   cfg.fit.freeze_hyperparameters = o.freeze_hyper;
+  if (o.signal_variance_upper > 0.0) cfg.fit.signal_variance_upper = o.signal_variance_upper;
+  if (o.noise_variance_upper > 0.0) cfg.fit.noise_variance_upper = o.noise_variance_upper;
+  if (o.lengthscale_upper > 0.0) cfg.fit.lengthscale_upper = o.lengthscale_upper;
   cfg.fusion_nearest = o.fusion_nearest;
   cfg.shared_hyper_after_samples = o.shared_hyper_after;
   cfg.frozen_max_iterations = o.frozen_iterations;
@@ -261,7 +267,11 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
       if (rule == ogpoe::FusionRule::GPoE)
         pus.push_back(std::chrono::duration<double, std::micro>(clock::now() - s).count());
     }
-    res.fusion_scores.emplace_back(ogpoe::to_string(rule), score(ds, o.joints, P));
+    // With a configured fusion_nearest every rule but NLE fuses only those experts: "gpoe@3".
+    std::string fname = ogpoe::to_string(rule);
+    if (o.fusion_nearest > 0 && rule != ogpoe::FusionRule::NLE)
+      fname += "@" + std::to_string(o.fusion_nearest);
+    res.fusion_scores.emplace_back(fname, score(ds, o.joints, P));
   }
   res.predict_us = summarize3(pus);
   for (int nn : o.nearest_scores) {

@@ -3,10 +3,15 @@
 set(OGPOE_SARCOS_DATA_DIR "$ENV{OGPOE_DATA_DIR}" CACHE PATH
     "folder holding sarcos_real/ (default: OGPOE_DATA_DIR at run time, else /work/shared/data)")
 ogpoe_add_gtest_dir(sarcos LIBS ogpoe_sarcos_core)
-# Measured (docs/results/sarcos.md): K 43, held-out nMSE 0.0936, prequential nMSE 0.1255.
+# Measured on the first 3,000 rows, scored on the first 1,200 test rows (docs/results/sarcos.md,
+# 2026-12-15): paper K 43, held-out nMSE 0.00403, prequential 0.1216; shared K 240, held-out nMSE
+# 0.00049, prequential 0.1641. Bounds: K within a few experts, nMSE with a margin of ~25 % (paper)
+# and ~60 % (shared: the value is small, so compiler/architecture differences weigh more).
 target_compile_definitions(ogpoe_sarcos_test_sarcos_regression PRIVATE
   OGPOE_SARCOS_DATA_DIR="${OGPOE_SARCOS_DATA_DIR}"
-  OGPOE_SARCOS_K_MIN=35 OGPOE_SARCOS_K_MAX=52
-  OGPOE_SARCOS_NMSE_HELD_BOUND=0.105 OGPOE_SARCOS_PREQ_NMSE_BOUND=0.14)
+  OGPOE_SARCOS_PAPER_K_MIN=38 OGPOE_SARCOS_PAPER_K_MAX=48
+  OGPOE_SARCOS_PAPER_NMSE_HELD_BOUND=0.0050 OGPOE_SARCOS_PAPER_PREQ_NMSE_BOUND=0.14
+  OGPOE_SARCOS_SHARED_K_MIN=220 OGPOE_SARCOS_SHARED_K_MAX=260
+  OGPOE_SARCOS_SHARED_NMSE_HELD_BOUND=0.0008 OGPOE_SARCOS_SHARED_PREQ_NMSE_BOUND=0.19)
 target_compile_definitions(ogpoe_sarcos_test_mat_to_csv PRIVATE
   OGPOE_MAT_TO_CSV="${PROJECT_SOURCE_DIR}/sim/sarcos/mat_to_csv.py")
