@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
+#include "ogpoe/sparse_gp/predictor.hpp"
 
 namespace {
 
@@ -96,6 +97,20 @@ void BM_Predict(benchmark::State& state) {
   }
 }
 
+// The same prediction through the trivially copyable GpPredictor of a model snapshot: what the
+// RT loop calls (sf2 and sn2 cached, so no scalar exp).
+template <int D, int M, int R, int N>
+void BM_PredictorPredict(benchmark::State& state) {
+  auto& f = fixture<D, M, R, N>();
+  static ogpoe::GpPredictor<D, M, R> predictor;
+  predictor.load(f.expert);
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(predictor.predict(f.X.col(i)));
+    i = (i + 1) % (8 * N);
+  }
+}
+
 #define OGPOE_EXPERT_BENCH(fn, D, M, R, N)                                                       \
   BENCHMARK_TEMPLATE(fn, D, M, R, N)                                                             \
       ->Repetitions(15)                                                                          \
@@ -114,5 +129,7 @@ OGPOE_EXPERT_BENCH(BM_FullUpdate, 21, 50, 1, 100)->Unit(benchmark::kMillisecond)
 OGPOE_EXPERT_BENCH(BM_Predict, 1, 10, 1, 20);
 OGPOE_EXPERT_BENCH(BM_Predict, 6, 25, 3, 50);
 OGPOE_EXPERT_BENCH(BM_Predict, 21, 50, 1, 100);
+OGPOE_EXPERT_BENCH(BM_PredictorPredict, 6, 25, 3, 50);
+OGPOE_EXPERT_BENCH(BM_PredictorPredict, 21, 50, 1, 100);
 
 }  // namespace

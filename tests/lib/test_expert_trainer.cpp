@@ -10,6 +10,7 @@
 
 #include "alloc_counter.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
+#include "ogpoe/sparse_gp/predictor.hpp"
 #include "ogpoe/toy/sinc.hpp"
 
 namespace {
@@ -96,6 +97,59 @@ TEST(ExpertTrainer, FirstBatchFitsTheSincWithinNoise) {
   }
   EXPECT_LT(std::sqrt(se / 100), 0.08);
   EXPECT_NEAR(e.hyper.noise_variance(), 0.04, 0.025);  // the generating noise variance
+}
+
+// A batch of n samples costs in proportion to n inside a trainer sized for MaxBatch: the result
+// must equal that of a trainer whose capacity is exactly n (no padding enters the bound).
+TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
+  static ogpoe::ExpertTrainer<1, 15, 1, 100> big;
+  static ogpoe::ExpertTrainer<1, 15, 1, 20> exact;
+  const ogpoe::toy::SincStream s(5);
+  ogpoe::SparseGpExpert<1, 15, 1> a, b;
+  a.hyper.kernel.log_ell(0) = b.hyper.kernel.log_ell(0) = std::log(0.5);
+  a.hyper.log_sn2 = b.hyper.log_sn2 = std::log(0.1);
+  for (int batch = 0; batch < 3; ++batch) {
+    double X[20], Y[20];
+    for (int i = 0; i < 20; ++i) {
+      X[i] = s.x[static_cast<std::size_t>(7 * (20 * batch + i))] / 2.3;
+      Y[i] = s.y[static_cast<std::size_t>(7 * (20 * batch + i))];
+    }
+    ASSERT_EQ(big.update(a, X, Y, 20, toy_options()), ogpoe::Status::Ok);
+    ASSERT_EQ(exact.update(b, X, Y, 20, toy_options()), ogpoe::Status::Ok);
+  }
+  for (int i = 0; i < 50; ++i) {
+    Eigen::Matrix<double, 1, 1> x;
+    x(0) = -1.7 + 0.07 * i;
+    const auto pa = a.predict(x), pb = b.predict(x);
+    EXPECT_NEAR(pa.mean(0), pb.mean(0), 1e-6);
+    EXPECT_NEAR(pa.latent_variance, pb.latent_variance, 1e-6);
+  }
+}
+
+// The snapshot predictor (cached sf2, sn2) gives the expert's own prediction.
+TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
+  static ogpoe::ExpertTrainer<1, 15, 1, 100> trainer;
+  const ogpoe::toy::SincStream s(9);
+  ogpoe::SparseGpExpert<1, 15, 1> e;
+  e.hyper.kernel.log_ell(0) = std::log(0.5);
+  e.hyper.log_sn2 = std::log(0.1);
+  double X[100], Y[100];
+  for (int i = 0; i < 100; ++i) {
+    X[i] = s.x[static_cast<std::size_t>(5 * i)] / 2.3;
+    Y[i] = s.y[static_cast<std::size_t>(5 * i)];
+  }
+  ASSERT_EQ(trainer.update(e, X, Y, 100, toy_options()), ogpoe::Status::Ok);
+  ogpoe::GpPredictor<1, 15, 1> p;
+  p.load(e);
+  for (int i = 0; i < 40; ++i) {
+    Eigen::Matrix<double, 1, 1> x;
+    x(0) = -2.0 + 0.1 * i;
+    const auto a = e.predict(x), b = p.predict(x);
+    EXPECT_DOUBLE_EQ(a.mean(0), b.mean(0));
+    EXPECT_DOUBLE_EQ(a.latent_variance, b.latent_variance);
+    EXPECT_DOUBLE_EQ(a.prior_variance, b.prior_variance);
+    EXPECT_DOUBLE_EQ(a.noise_variance, b.noise_variance);
+  }
 }
 
 template <class E>

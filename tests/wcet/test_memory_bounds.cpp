@@ -22,14 +22,15 @@ constexpr std::size_t kDouble = sizeof(double);
 constexpr std::size_t expert_doubles(int D, int M, int R) {
   return static_cast<std::size_t>((D + 2) + 2 * D * M + 2 * M * M + 2 * M * R + M + D + 2);
 }
-// A predictor: log sf2, log sn2, 1/l (D), Z_scaled (DM), |z|^2 (M), alpha (MR), Cvar (M^2).
+// A predictor: log sf2, log sn2, sf2, sn2, 1/l (D), Z_scaled (DM), |z|^2 (M), alpha (MR),
+// Cvar (M^2).
 constexpr std::size_t predictor_doubles(int D, int M, int R) {
-  return static_cast<std::size_t>(2 + D + D * M + M + M * R + M * M);
+  return static_cast<std::size_t>(4 + D + D * M + M + M * R + M * M);
 }
-// The bound's workspace: X (DN), Y (NR), Z_a (DM), P_a (M^2), H_a (MR), 19 M x M, 3 M x N,
+// The bound's workspace: X (DN), Y (NR), Z_a (DM), P_a (M^2), H_a (MR), 18 M x M, 3 M x N,
 // 4 M x R, the residual (NR), const_a.
 constexpr std::size_t bound_doubles(int D, int M, int R, int N) {
-  return static_cast<std::size_t>(D * N + N * R + D * M + M * M + M * R + 19 * M * M + 3 * M * N +
+  return static_cast<std::size_t>(D * N + N * R + D * M + M * M + M * R + 18 * M * M + 3 * M * N +
                                   4 * M * R + N * R + 1);
 }
 

@@ -50,9 +50,9 @@ class SparseGpExpert {
   Prediction predict(const Eigen::MatrixBase<DX>& x) const noexcept {
     Prediction out;
     if (has_posterior) {
-      out = detail::predict_from_cache<D, M, R>(hyper.kernel.log_sf2, hyper.log_sn2,
-                                                inverse_lengthscale, Z_scaled, Z_scaled_sq, alpha,
-                                                Cvar, x);
+      out = detail::predict_from_cache<D, M, R>(
+          hyper.kernel.log_sf2, hyper.kernel.signal_variance(), hyper.noise_variance(),
+          inverse_lengthscale, Z_scaled, Z_scaled_sq, alpha, Cvar, x);
     } else {
       out.prior_variance = out.latent_variance = hyper.kernel.signal_variance();
       out.noise_variance = hyper.noise_variance();

@@ -14,13 +14,13 @@ namespace detail {
 
 /// mean = alpha' k(Z, x), V = sf2 - k' Cvar k, with Z stored pre-scaled by 1/l (P1-P3).
 template <int D, int M, int R, class TL, class TZ, class TZ2, class TA, class TC, class DX>
-GpPrediction<R> predict_from_cache(double log_sf2, double log_sn2, const TL& inverse_lengthscale,
-                                   const TZ& Z_scaled, const TZ2& Z_scaled_sq, const TA& alpha,
-                                   const TC& Cvar, const Eigen::MatrixBase<DX>& x) noexcept {
+GpPrediction<R> predict_from_cache(double log_sf2, double sf2, double sn2,
+                                   const TL& inverse_lengthscale, const TZ& Z_scaled,
+                                   const TZ2& Z_scaled_sq, const TA& alpha, const TC& Cvar,
+                                   const Eigen::MatrixBase<DX>& x) noexcept {
   GpPrediction<R> out;
-  const double sf2 = std::exp(log_sf2);
   out.prior_variance = sf2;
-  out.noise_variance = std::exp(log_sn2);
+  out.noise_variance = sn2;
   const Eigen::Matrix<double, D, 1> xs = x.cwiseProduct(inverse_lengthscale);
   Eigen::Matrix<double, M, 1> k;
   k.noalias() = Z_scaled.transpose() * xs;
@@ -42,6 +42,8 @@ template <int D, int M, int R>
 struct GpPredictor {
   double log_sf2;
   double log_sn2;
+  double signal_variance;  ///< exp(log_sf2), cached: two scalar exp per call are ~10 % of predict
+  double noise_variance;   ///< exp(log_sn2)
   bool has_posterior;
   double inverse_lengthscale[static_cast<std::size_t>(D)];
   double Z_scaled[static_cast<std::size_t>(D * M)];
@@ -54,12 +56,13 @@ struct GpPredictor {
   GpPrediction<R> predict(const Eigen::MatrixBase<DX>& x) const noexcept {
     if (!has_posterior) {
       GpPrediction<R> prior;
-      prior.prior_variance = prior.latent_variance = std::exp(log_sf2);
-      prior.noise_variance = std::exp(log_sn2);
+      prior.prior_variance = prior.latent_variance = signal_variance;
+      prior.noise_variance = noise_variance;
       return prior;
     }
     return detail::predict_from_cache<D, M, R>(
-        log_sf2, log_sn2, Eigen::Map<const Eigen::Matrix<double, D, 1>>(inverse_lengthscale),
+        log_sf2, signal_variance, noise_variance,
+        Eigen::Map<const Eigen::Matrix<double, D, 1>>(inverse_lengthscale),
         Eigen::Map<const Eigen::Matrix<double, D, M>>(Z_scaled),
         Eigen::Map<const Eigen::Matrix<double, M, 1>>(Z_scaled_sq),
         Eigen::Map<const Eigen::Matrix<double, M, R>>(alpha),
@@ -71,6 +74,8 @@ struct GpPredictor {
   void load(const Expert& e) noexcept {
     log_sf2 = e.hyper.kernel.log_sf2;
     log_sn2 = e.hyper.log_sn2;
+    signal_variance = std::exp(log_sf2);
+    noise_variance = std::exp(log_sn2);
     has_posterior = e.has_posterior;
     Eigen::Map<Eigen::Matrix<double, D, 1>>{inverse_lengthscale} = e.inverse_lengthscale;
     Eigen::Map<Eigen::Matrix<double, D, M>>{Z_scaled} = e.Z_scaled;
