@@ -59,25 +59,32 @@ def sweep_plot(rows, kind, key, xlabel, out, title):
 
 def table(rows, set_name):
     print(f"\n#### {set_name}\n")
-    print("| method | nMSE all | nMSE held-out | RMSE all | RMSE held-out | K | train s | "
+    print("| method | nMSE all | nMSE held-out | RMSE all | RMSE held-out | K | train s wall (CPU) | "
           "update ms med/p99/max | predict us med | prequential nMSE | sizeof |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if r.get("set") != set_name:
             continue
-        if r["kind"] == "baseline":
+        if r["kind"] == "baseline" and len(r["scores"]["nmse_all"]) > 1:
             s = r["scores"]
-            print(f"| {r['name']} | {s['nmse_all'][0]:.4f} | {s['nmse_held'][0]:.4f} | "
+            print(f"| {r['name']} nMSE per joint | " + " ".join(f"{v:.4f}" for v in s["nmse_all"]) +
+                  " | " + " ".join(f"{v:.4f}" for v in s["nmse_held"]) +
+                  f" | | | | {r['seconds']:.1f} | | | | |")
+        elif r["kind"] == "baseline":
+            s = r["scores"]
+            print(f"| {r['name']} | {s['nmse_all'][0]:.4g} | {s['nmse_held'][0]:.4g} | "
                   f"{s['rmse_all'][0]:.3f} | {s['rmse_held'][0]:.3f} | | {r['seconds']:.1f} | | | | |")
         elif r["kind"] == "stream":
             u, p = r["update_ms"], r["predict_us"]
             for i, (fname, s) in enumerate(r["fusion"].items()):
                 first = i == 0
-                cost = (f"{r['K']} | {r['train_seconds']:.1f} | {u['median']:.1f}/{u['p99']:.1f}/"
+                cpu = r.get("train_cpu_seconds")
+                wall = f"{r['train_seconds']:.1f}" + (f" ({cpu:.1f})" if cpu is not None else "")
+                cost = (f"{r['K']} | {wall} | {u['median']:.1f}/{u['p99']:.1f}/"
                         f"{u['max']:.1f} | {p['median']:.1f} | {r['prequential_nmse'][0]:.4f} | "
                         f"{r['sizeof'] / 1e6:.1f} MB" if first else " | | | | | ")
                 print(f"| {r['name']} M={r['M']} lambda={r['lambda']:g} {fname} | "
-                      f"{s['nmse_all'][0]:.4f} | {s['nmse_held'][0]:.4f} | {s['rmse_all'][0]:.3f} | "
+                      f"{s['nmse_all'][0]:.4g} | {s['nmse_held'][0]:.4g} | {s['rmse_all'][0]:.3f} | "
                       f"{s['rmse_held'][0]:.3f} | {cost} |")
         elif r["kind"] == "joints7":
             s = first_fusion(r)[1]
@@ -86,6 +93,20 @@ def table(rows, set_name):
                   " ".join(f"{v:.4f}" for v in s["nmse_held"]) + f" | | | {r['K']} | "
                   f"{r['train_seconds']:.1f} | | | " +
                   " ".join(f"{v:.4f}" for v in r["prequential_nmse"]) + " | |")
+
+
+QUOTED = [  # issue 6's values for real SARCOS: quoted, not measured by ogpoe-sarcos
+    ("ISSGPR, 500 features, one pass (quoted from issue 6)", "0.0060", "0.56 ms per update, 17 us per prediction"),
+    ("exact GP, 2,000 random points (quoted from issue 6)", "0.0076", ""),
+    ("LWPR, 5 passes (quoted from issue 6)", "0.033", ""),
+]
+
+
+def quoted(set_name):
+    if set_name != "sarcos_real":
+        return
+    for name, nmse, note in QUOTED:
+        print(f"| {name} | {nmse} | | | | | | {note} | | | |")
 
 
 def main():
@@ -104,6 +125,7 @@ def main():
                       f"{s}: M sweep at the best lambda of each variant's sweep"):
             print(f"wrote {s}_fig3_M.png")
         table(rows, s)
+        quoted(s)
 
 
 if __name__ == "__main__":

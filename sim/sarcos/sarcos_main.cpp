@@ -322,9 +322,10 @@ void print_expert_theta(const StreamResult& r) {
 void report_stream(Out& out, const std::string& set, const StreamResult& r, const char* kind) {
   char extra[256];
   std::snprintf(extra, sizeof extra,
-                "K %d  train %.1f s  update ms %.1f/%.1f/%.1f  predict us %.1f  preq nMSE %.4f",
-                r.K, r.train_seconds, r.update_ms.median, r.update_ms.p99, r.update_ms.max,
-                r.predict_us.median, r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0]);
+                "K %d  train %.1f s (CPU %.1f s)  update ms %.1f/%.1f/%.1f  predict us %.1f  preq "
+                "nMSE %.4f",
+                r.K, r.train_seconds, r.train_cpu_seconds, r.update_ms.median, r.update_ms.p99,
+                r.update_ms.max, r.predict_us.median, r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0]);
   std::string joints;
   for (int j : r.opt.joints) joints += (joints.empty() ? "" : ",") + std::to_string(j + 1);
   for (const auto& [fusion, s] : r.fusion_scores) {
@@ -348,9 +349,10 @@ void report_stream(Out& out, const std::string& set, const StreamResult& r, cons
   std::snprintf(head, sizeof head,
                 "{\"set\":\"%s\",\"kind\":\"%s\",\"name\":\"%s\",\"M\":%d,\"lambda\":%.6g,"
                 "\"joints\":[%s],\"K\":%d,\"capacity_hits\":%ld,\"failed_updates\":%ld,"
-                "\"train_seconds\":%.6g,\"sizeof\":%zu,",
+                "\"train_seconds\":%.6g,\"train_cpu_seconds\":%.6g,\"sizeof\":%zu,",
                 set.c_str(), kind, r.opt.name.c_str(), r.M, r.opt.lambda, joints.c_str(), r.K,
-                r.capacity_hits, r.failed_updates, r.train_seconds, r.model_bytes);
+                r.capacity_hits, r.failed_updates, r.train_seconds, r.train_cpu_seconds,
+                r.model_bytes);
   out.line(std::string(head) + "\"update_ms\":" + jsum(r.update_ms) +
            ",\"predict_us\":" + jsum(r.predict_us) + ",\"prequential_rmse\":" + jarr(r.preq_rmse) +
            ",\"prequential_nmse\":" + jarr(r.preq_nmse) + ",\"fusion\":{" + fs +

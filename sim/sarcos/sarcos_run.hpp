@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -119,6 +120,8 @@ struct StreamResult {
   int K = 0;
   long capacity_hits = 0, failed_updates = 0;
   double train_seconds = 0;
+  /// CPU time of the training (process CPU clock: robust to other processes sharing the cores).
+  double train_cpu_seconds = 0;
   Summary3 update_ms, predict_us;
   std::size_t model_bytes = 0;
   std::vector<std::pair<std::string, Scores>> fusion_scores;  ///< first: the configured rule
@@ -225,8 +228,10 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     }
     ogpoe::BatchReport rep;
     const auto s = clock::now();
+    const std::clock_t c0 = std::clock();
     model->add_batch(&X[static_cast<std::size_t>(pos * kInputs)],
                      &Y[static_cast<std::size_t>(pos * R)], b, &rep);
+    res.train_cpu_seconds += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     upd.push_back(std::chrono::duration<double, std::milli>(clock::now() - s).count());
     res.k_trace.push_back(model->experts());
     pos += b;
