@@ -1,7 +1,8 @@
 #!/bin/sh
 # The SARCOS benchmark in one command (issue 6, docs/results/sarcos.md): builds ogpoe-sarcos,
-# runs the paper's protocol, the baselines, all 7 joints and the Fig. 3 sweeps on every data set
-# found, and writes the plots to docs/results/.
+# runs the paper's protocol, the shared-theta variant, the baselines, all 7 joints and the Fig. 3
+# sweeps on every data set found, and writes the plots to docs/results/. About 30 min of one core
+# on the 2-core machine (the paper variant's sweeps are most of it).
 #   scripts/sarcos.sh [--data-dir DIR] [extra ogpoe-sarcos options]
 # DIR defaults to $OGPOE_DATA_DIR, else /work/shared/data. Build dir: $OGPOE_SARCOS_BUILD
 # (default build/sarcos). The GPML set needs sarcos_inv_train.csv.gz: convert the official
@@ -12,7 +13,7 @@ build=${OGPOE_SARCOS_BUILD:-$root/build/sarcos}
 data=${OGPOE_DATA_DIR:-/work/shared/data}
 if [ "${1:-}" = "--data-dir" ]; then data=$2; shift 2; fi
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release \
-  -DOGPOE_EXCLUDE_COMPONENTS="hal;runtime;ctr;devices;fuzz;hil" >/dev/null
+  -DOGPOE_EXCLUDE_COMPONENTS="hal;runtime;ctr;devices;experiments;hil;fuzz;wcet;stream" >/dev/null
 cmake --build "$build" --target ogpoe-sarcos -j2
 mkdir -p "$build/results"
 "$build/sim/sarcos/ogpoe-sarcos" --data-dir "$data" --sweep --json "$build/results/sarcos.jsonl" "$@" \
