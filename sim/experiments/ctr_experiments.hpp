@@ -43,7 +43,10 @@ struct ExperimentOptions {
   bool realtime = false;           ///< wall-clock 1 kHz threads (SCHED_FIFO when permitted)
   bool predict_every_tick = true;  ///< learned + hybrid prediction at the measured joints, 1 kHz
   double settle_ms = 20.0;         ///< hold after reaching a point before its measurement counts
-  int max_iterations = 60;         ///< L-BFGS-B iterations per update (ExpertFitOptions)
+  /// L-BFGS-B iterations per update (ExpertFitOptions; library default 60). A 1-sample update
+  /// starts from the previous optimum; 20 keeps it within the 3 ms target (docs/results/ctr.md
+  /// compares 10-60).
+  int max_iterations = 20;
 };
 
 /// One step of an experiment, all positions in mm (tracker/world frame).

@@ -3,11 +3,13 @@
 // through unseen workspace (docs/results/ctr.md).
 //  - Constant: the mean of the initial measurements (the paper's variant: constant prior mean).
 //  - Linear: ordinary least squares of the tip on the scaled joints, y ~ W [1; (q - q0) / s],
-//    from the normal equations of every sample seen so far (ridge 1e-6 for the first batch's
-//    near-singular directions). Purely data-driven: no kinematics, no robot parameters.
-// The fit is refreshed by the training side only; the value the GP experts were trained against
-// and the value used in prediction must be the same object, so a model copies its mean into its
-// snapshot (the RT thread never reads the training side's copy).
+//    from the normal equations (a ridge of 1e-9 per sample guards a singular Gram matrix).
+//    Purely data-driven: no kinematics, no robot parameters.
+// Both are fitted on the initial batch and then frozen: the experts hold y - m(q), so changing m
+// later would move every prediction by the change, also where the experts have data (measured:
+// a linear fit refreshed every 50 samples gave 21 mm error; fitted on the near-home batch only,
+// it extrapolates a +-5 deg slope over +-180 deg: 46 mm; docs/results/ctr.md). The RT thread
+// never reads the training side's copy: a model copies its MeanParams into its snapshot.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -75,7 +77,7 @@ class MeanFitter {
       return;
     }
     Eigen::Matrix<double, kMeanFeatures, kMeanFeatures> g = gram_;
-    g.diagonal().array() += 1e-6 * static_cast<double>(count_);
+    g.diagonal().array() += 1e-9 * static_cast<double>(count_);
     const Eigen::LDLT<Eigen::Matrix<double, kMeanFeatures, kMeanFeatures>> ldlt(g);
     const Eigen::Matrix<double, kMeanFeatures, 3> w = ldlt.solve(cross_.transpose());
     for (int r = 0; r < 3; ++r)

@@ -1,9 +1,10 @@
-// Short versions of both CTR experiments (ogpoe-ctr-experiments --quick): 50 near-home samples +
-// a 200-point workspace trajectory twice, and a 90-point triangle twice with the obstacle on the
-// first pass. Bounds are the measured values of this configuration (docs/results/ctr.md) with
-// margin (measured: free space pass 2 vs true learned 0.43, hybrid 0.32, analytical 4.78 mm, K 5;
-// triangle learned 1.18, hybrid 1.23 mm vs measured). The simulation is deterministic, so a change
-// beyond them is a behaviour change.
+// The direct (model-only) driver, the cross-check of the runtime driver (test_ctr_runtime.cpp):
+// short versions of both CTR experiments (ogpoe-ctr-experiments --direct --quick): 50 near-home
+// samples + a 200-point workspace trajectory twice, and a 90-point triangle twice with the obstacle
+// on the first pass. Bounds are the measured values of this configuration (docs/results/ctr.md)
+// with margin (measured: free space pass 2 vs true learned 0.43, hybrid 0.32, analytical 4.78 mm, K
+// 5; triangle learned 1.18, hybrid 1.23 mm vs measured). The simulation is deterministic, so a
+// change beyond them is a behaviour change.
 #include <gtest/gtest.h>
 
 #include "ctr_experiments.hpp"
