@@ -145,8 +145,10 @@ TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
     Eigen::Matrix<double, 1, 1> x;
     x(0) = -2.0 + 0.1 * i;
     const auto a = e.predict(x), b = p.predict(x);
-    EXPECT_DOUBLE_EQ(a.mean(0), b.mean(0));
-    EXPECT_DOUBLE_EQ(a.latent_variance, b.latent_variance);
+    // Same arithmetic; only the storage (Matrix vs Map) differs, which may change the order of a
+    // vectorised reduction on some targets: agreement to rounding.
+    EXPECT_NEAR(a.mean(0), b.mean(0), 1e-12);
+    EXPECT_NEAR(a.latent_variance, b.latent_variance, 1e-12);
     EXPECT_DOUBLE_EQ(a.prior_variance, b.prior_variance);
     EXPECT_DOUBLE_EQ(a.noise_variance, b.noise_variance);
   }
