@@ -50,6 +50,8 @@ void print_runtime(const RuntimeMetrics& m) {
   print_q("RT work per cycle, thread CPU [us]", m.cycle_cpu_us, "us");
   print_q("RT work per cycle, wall [us]", m.cycle_us, "us");
   if (m.realtime) {
+    std::printf("  loop rate achieved: %.1f cycles per wall-clock second\n",
+                m.duration_s > 0 ? static_cast<double>(m.ticks) / m.duration_s : 0.0);
     print_q("wake-up latency [us]", m.wake_latency_us, "us");
     std::printf("  wake-ups >= 1 ms late (thread stalls): %llu\n",
                 static_cast<unsigned long long>(m.late_wakeups));

@@ -2,9 +2,10 @@
 // short versions of both CTR experiments (ogpoe-ctr-experiments --direct --quick): 50 near-home
 // samples + a 200-point workspace trajectory twice, and a 90-point triangle twice with the obstacle
 // on the first pass. Bounds are the measured values of this configuration (docs/results/ctr.md)
-// with margin (measured: free space pass 2 vs true learned 0.43, hybrid 0.32, analytical 4.78 mm, K
-// 5; triangle learned 1.18, hybrid 1.23 mm vs measured). The simulation is deterministic, so a
-// change beyond them is a behaviour change.
+// with margin (measured, 20 iterations per update: free space pass 2 vs true learned 0.26, hybrid
+// 0.22, analytical 4.78 mm, K 5; triangle learned 1.11, hybrid 1.08 mm vs measured, recovery
+// after the removal 24 / 24 steps). The simulation is deterministic, so a change beyond them is a
+// behaviour change.
 #include <gtest/gtest.h>
 
 #include "ctr_experiments.hpp"

@@ -2,10 +2,10 @@
 // RT loop, training worker, snapshot triple buffer, HalRobotIo over the simulated CiA 402 drives
 // and NDI tracker, lock-step simulated time. Bounds are this configuration's measured values
 // (docs/results/ctr.md) with margin; lock-step runs are deterministic, so a change beyond them is
-// a behaviour change. Measured (quick, lock-step): free space analytical 4.78, learned pass 2 vs
-// true 0.28, hybrid pass 2 vs true 0.18-0.29, learned all vs measured 0.86-1.07 mm, K 5;
-// triangle learned 1.18-1.27, hybrid 1.24-1.34 mm vs measured, recovery after removal 23-25
-// steps.
+// a behaviour change. Measured (quick, lock-step, 20 iterations per update): free space analytical
+// 4.78, learned pass 2 vs true 0.27, hybrid pass 2 vs true 0.19, learned / hybrid all vs measured
+// 0.76 / 0.61 mm, K 5; triangle learned 1.17, hybrid 1.04 mm vs measured, recovery after the
+// removal 25 / 22 steps.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,7 +73,7 @@ TEST(CtrRuntime, FreeSpaceThroughTheRuntimeLearnsBelowTheAnalyticalError) {
   EXPECT_LT(gp2.mean, 0.6);
   EXPECT_LT(hy2.mean, 0.6);
   EXPECT_LT(gp2.mean, ex::pass_stats(r, kLearned, 0, true).mean);
-  EXPECT_LT(ex::pass_stats(r, kLearned, -1, false).mean, 1.6);
+  EXPECT_LT(ex::pass_stats(r, kLearned, -1, false).mean, 1.2);
   EXPECT_LT(ex::pass_stats(r, kHybrid, -1, false).mean, 1.0);
   const int k = r.steps.back().experts_learned;
   EXPECT_GE(k, 2);
