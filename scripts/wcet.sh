@@ -15,7 +15,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 mode="${1:---quick}"
 [ $# -gt 0 ] && shift
-exclude="hal;runtime;devices;fuzz;hil"
+exclude="hal;runtime;devices;experiments;fuzz;hil"
 build=build/wcet
 
 configure_host() {
