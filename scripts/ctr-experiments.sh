@@ -1,11 +1,19 @@
 #!/bin/sh
 # The CTR experiments (issue 9, docs/results/ctr.md): builds ogpoe-ctr-experiments, runs the
-# free-space and dynamic-load experiments (results table on stdout) and writes the plots.
-#   scripts/ctr-experiments.sh [BUILD_DIR] [-- extra arguments for ogpoe-ctr-experiments]
+# free-space and dynamic-load experiments through the runtime (RT loop, training worker, snapshot
+# triple buffer, HAL over the simulated CiA 402 drives and NDI tracker; lock-step simulated time,
+# ~10 s), prints the results table and writes the plots to docs/results/.
+#   scripts/ctr-experiments.sh [BUILD_DIR] [-- ARGS]   or   scripts/ctr-experiments.sh ARGS
+# ARGS go to ogpoe-ctr-experiments, e.g. --realtime (1 kHz wall clock, SCHED_FIFO when
+# permitted, ~2 min), --direct (models called directly, no runtime), --quick,
+# --learned-mean linear, --max-iterations N, --signal-variance-upper MM2.
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-BUILD=${1:-$ROOT/build/experiments}
-[ $# -gt 0 ] && shift
+BUILD=$ROOT/build/experiments
+case "${1:-}" in
+  "" | -*) ;;
+  *) BUILD=$1; shift ;;
+esac
 [ "${1:-}" = "--" ] && shift
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
   -DOGPOE_EXCLUDE_COMPONENTS="fuzz;hil;stream;sarcos;wcet" >/dev/null

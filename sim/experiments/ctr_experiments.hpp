@@ -47,6 +47,8 @@ struct ExperimentOptions {
   /// starts from the previous optimum; 20 keeps it within the 3 ms target (docs/results/ctr.md
   /// compares 10-60).
   int max_iterations = 20;
+  int points_limit =
+      0;  ///< runtime driver: only the first N trajectory points (0 = all; smoke tests)
 };
 
 /// One step of an experiment, all positions in mm (tracker/world frame).

@@ -678,6 +678,8 @@ Result run_free_space_runtime(const ExperimentOptions& o) {
   const JointLimits lim;
   std::vector<JointVector> traj(static_cast<std::size_t>(o.workspace_points));
   workspace_trajectory(d, lim, traj.data(), o.workspace_points);
+  if (o.points_limit > 0 && o.points_limit < o.workspace_points)
+    traj.resize(static_cast<std::size_t>(o.points_limit));
   return run_runtime(o, traj, rucker2010_home(), rucker2010_home(), nullptr);
 }
 
