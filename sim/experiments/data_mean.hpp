@@ -7,9 +7,10 @@
 //    Purely data-driven: no kinematics, no robot parameters.
 // Both are fitted on the initial batch and then frozen: the experts hold y - m(q), so changing m
 // later would move every prediction by the change, also where the experts have data (measured:
-// a linear fit refreshed every 50 samples gave 21 mm error; fitted on the near-home batch only,
-// it extrapolates a +-5 deg slope over +-180 deg: 46 mm; docs/results/ctr.md). The RT thread
-// never reads the training side's copy: a model copies its MeanParams into its snapshot.
+// a linear fit refreshed every 50 samples gave 21 mm error). Fitted on the near-home batch, the
+// linear mean extrapolates a +-5 deg slope over +-180 deg: 0.89 mm in free space against 0.78 mm
+// for the constant mean (docs/results/ctr.md). The RT thread never reads the training side's
+// copy: a model copies its MeanParams into its snapshot.
 #pragma once
 
 #include <Eigen/Cholesky>
