@@ -31,7 +31,7 @@ Mat random_normal(std::mt19937& rng, double scale = 1.0) {
 /// Installs the posterior of the bound's last evaluation into an expert (what the trainer's
 /// commit does), for tests that bypass the optimiser.
 template <int D, int M, int R, int MaxN>
-void install(SparseGpExpert<D, M, R>& e, const OnlineBound<D, M, R, MaxN>& bound,
+void install(SparseGpExpert<D, M, R>& e, OnlineBound<D, M, R, MaxN>& bound,
              const GpHyperparameters<D>& theta, const Eigen::Matrix<double, D, M>& Z) {
   typename OnlineBound<D, M, R, MaxN>::Posterior post;
   bound.posterior(post);

@@ -219,26 +219,28 @@ class OnlineBound {
            grad->log_ell.allFinite() && grad->Z.allFinite();
   }
 
-  /// The posterior of the last successful evaluate() (with or without the gradient).
-  void posterior(Posterior& out) const noexcept {
+  /// The posterior of the last successful evaluate() (with or without the gradient). Uses the
+  /// object's workspace (not the stack: M x M temporaries would make a large worker frame).
+  void posterior(Posterior& out) noexcept {
     using Eigen::Lower;
     using Eigen::Upper;
     // S^-1 - K^-1 = L_b^-T G L_b^-1                                                         (B6)
-    MatMM inner;
-    inner.noalias() = G_ * Lbinv_.template triangularView<Lower>();
-    out.P.noalias() = Lbinv_.transpose().template triangularView<Upper>() * inner;
-    out.P = 0.5 * (out.P + out.P.transpose()).eval();
-    out.H.noalias() = Lbinv_.transpose() * (Lbinv_ * C_);  // K_bb^-1 c              (B7)
+    sandwich(G_, out.P);
+    tmpMM_ = out.P.transpose();
+    out.P += tmpMM_;
+    out.P *= 0.5;
+    tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
+    out.H.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (B7)
     out.const_term = static_cast<double>(R) * LD_.diagonal().array().log().sum() -
                      0.5 * u_.squaredNorm();  // (B8)
-    MatMR v;
-    v.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
-    out.alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * v;  // (P1)
-    MatMM I_minus_Apinv = MatMM::Identity();
-    I_minus_Apinv.noalias() -= LDinv_.transpose().template triangularView<Upper>() * LDinv_;
-    inner.noalias() = I_minus_Apinv * Lbinv_.template triangularView<Lower>();
-    out.Cvar.noalias() = Lbinv_.transpose().template triangularView<Upper>() * inner;  // (P2)
-    out.Cvar = 0.5 * (out.Cvar + out.Cvar.transpose()).eval();
+    tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
+    out.alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (P1)
+    tmpMM_.setIdentity();
+    tmpMM_.noalias() -= LDinv_.transpose().template triangularView<Upper>() * LDinv_;
+    sandwich(tmpMM_, out.Cvar);  // K^-1 - A^-1                                           (P2)
+    tmpMM_ = out.Cvar.transpose();
+    out.Cvar += tmpMM_;
+    out.Cvar *= 0.5;
   }
 
  private:
