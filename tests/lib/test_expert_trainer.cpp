@@ -99,17 +99,45 @@ TEST(ExpertTrainer, FirstBatchFitsTheSincWithinNoise) {
   EXPECT_NEAR(e.hyper.noise_variance(), 0.04, 0.025);  // the generating noise variance
 }
 
-// A batch of n samples costs in proportion to n inside a trainer sized for MaxBatch: the result
-// must equal that of a trainer whose capacity is exactly n (no padding enters the bound).
+// A batch of n samples costs in proportion to n inside a bound sized for MaxBatch: the bound and
+// its gradient must equal those of a bound whose capacity is exactly n (no padding enters), to
+// rounding; and whole trainers agree to within what 60 capped L-BFGS-B iterations amplify that
+// rounding into (measured: 8e-6 on aarch64, where the products' summation order differs).
 TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
+  const ogpoe::toy::SincStream s(5);
+  double X[20], Y[20];
+  for (int i = 0; i < 20; ++i) {
+    X[i] = s.x[static_cast<std::size_t>(7 * i)] / 2.3;
+    Y[i] = s.y[static_cast<std::size_t>(7 * i)];
+  }
+  {
+    static ogpoe::OnlineBound<1, 15, 1, 100> big_bound;
+    static ogpoe::OnlineBound<1, 15, 1, 20> exact_bound;
+    ASSERT_EQ(big_bound.set_batch(X, Y, 20), ogpoe::Status::Ok);
+    ASSERT_EQ(exact_bound.set_batch(X, Y, 20), ogpoe::Status::Ok);
+    ogpoe::GpHyperparameters<1> h;
+    h.kernel.log_ell(0) = std::log(0.4);
+    h.log_sn2 = std::log(0.05);
+    Eigen::Matrix<double, 1, 15> Z;
+    for (int j = 0; j < 15; ++j) Z(0, j) = -1.5 + 0.2 * j;
+    double F_big = 0.0, F_exact = 0.0;
+    ogpoe::OnlineBound<1, 15, 1, 100>::Gradient g_big;
+    ogpoe::OnlineBound<1, 15, 1, 20>::Gradient g_exact;
+    ASSERT_TRUE(big_bound.evaluate(h, Z, 1e-6, F_big, &g_big));
+    ASSERT_TRUE(exact_bound.evaluate(h, Z, 1e-6, F_exact, &g_exact));
+    EXPECT_NEAR(F_big, F_exact, 1e-10 * std::fabs(F_exact));
+    EXPECT_NEAR(g_big.log_sf2, g_exact.log_sf2, 1e-8 * (1.0 + std::fabs(g_exact.log_sf2)));
+    EXPECT_NEAR(g_big.log_sn2, g_exact.log_sn2, 1e-8 * (1.0 + std::fabs(g_exact.log_sn2)));
+    EXPECT_NEAR(g_big.log_ell(0), g_exact.log_ell(0), 1e-8 * (1.0 + std::fabs(g_exact.log_ell(0))));
+    EXPECT_LT((g_big.Z - g_exact.Z).cwiseAbs().maxCoeff(),
+              1e-8 * (1.0 + g_exact.Z.cwiseAbs().maxCoeff()));
+  }
   static ogpoe::ExpertTrainer<1, 15, 1, 100> big;
   static ogpoe::ExpertTrainer<1, 15, 1, 20> exact;
-  const ogpoe::toy::SincStream s(5);
   ogpoe::SparseGpExpert<1, 15, 1> a, b;
   a.hyper.kernel.log_ell(0) = b.hyper.kernel.log_ell(0) = std::log(0.5);
   a.hyper.log_sn2 = b.hyper.log_sn2 = std::log(0.1);
   for (int batch = 0; batch < 3; ++batch) {
-    double X[20], Y[20];
     for (int i = 0; i < 20; ++i) {
       X[i] = s.x[static_cast<std::size_t>(7 * (20 * batch + i))] / 2.3;
       Y[i] = s.y[static_cast<std::size_t>(7 * (20 * batch + i))];
@@ -121,8 +149,8 @@ TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
     Eigen::Matrix<double, 1, 1> x;
     x(0) = -1.7 + 0.07 * i;
     const auto pa = a.predict(x), pb = b.predict(x);
-    EXPECT_NEAR(pa.mean(0), pb.mean(0), 1e-6);
-    EXPECT_NEAR(pa.latent_variance, pb.latent_variance, 1e-6);
+    EXPECT_NEAR(pa.mean(0), pb.mean(0), 1e-4);
+    EXPECT_NEAR(pa.latent_variance, pb.latent_variance, 1e-4);
   }
 }
 
