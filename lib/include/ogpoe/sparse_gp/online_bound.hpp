@@ -91,9 +91,9 @@ class OnlineBound {
   /// F(theta, Z) (eq. B5) and, when grad != nullptr, its gradient (eqs. G1-G9). Returns false when
   /// a factorisation fails or a value is not finite; the workspace is then unspecified.
   ///
-  /// Cost (docs/wcet.md): every product over the batch uses only its first n columns, and the
-  /// triangular factors enter through triangular products, so one evaluation is about
-  /// M^2 (2.5 n + 3.5 M) + D M (2 n + 3 M) multiply-adds with the gradient, less without it.
+  /// Cost (docs/wcet.md 1.2): every product over the batch uses only its first n columns and the
+  /// triangular factors enter through triangular products: about 8.2 M^3 + 2 M^2 n + 6 M^2 D +
+  /// 2 M n D multiply-adds with the gradient, less without it.
   bool evaluate(const GpHyperparameters<D>& theta, const MatDM& Z, double jitter_relative,
                 double& F, Gradient* grad) noexcept {
     using Eigen::Lower;
@@ -165,12 +165,8 @@ class OnlineBound {
     if (!std::isfinite(F)) return false;
     if (grad == nullptr) return true;
 
-    // Posterior quantities (the gradient's building blocks).
-    tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
-    alpha_.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (P1)
-    Apinv_.noalias() = LDinv_.transpose().template triangularView<Upper>() * LDinv_;  // A'^-1
-    tmpMM_ = MatMM::Identity() - Apinv_;
-    sandwich(tmpMM_, Cvar_);  // Cvar = L_b^-T (I - A'^-1) L_b^-1 = K^-1 - A^-1             (P2)
+    // Posterior quantities (the gradient's building blocks); leaves tmpMM_ = I - A'^-1.
+    alpha_and_cvar(alpha_, Cvar_);
 
     // G1: dF/dK_bb = R/2 (Cvar - P_new) - 1/2 alpha alpha', with
     // Cvar - P_new = L_b^-T (I - A'^-1 - G) L_b^-1 (B6): one sandwich instead of two.
@@ -233,17 +229,24 @@ class OnlineBound {
     out.H.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (B7)
     out.const_term = static_cast<double>(R) * LD_.diagonal().array().log().sum() -
                      0.5 * u_.squaredNorm();  // (B8)
-    tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
-    out.alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (P1)
-    tmpMM_.setIdentity();
-    tmpMM_.noalias() -= LDinv_.transpose().template triangularView<Upper>() * LDinv_;
-    sandwich(tmpMM_, out.Cvar);  // K^-1 - A^-1                                           (P2)
+    alpha_and_cvar(out.alpha, out.Cvar);
     tmpMM_ = out.Cvar.transpose();
     out.Cvar += tmpMM_;
     out.Cvar *= 0.5;
   }
 
  private:
+  /// alpha = A^-1 c (P1), A'^-1 into Apinv_, Cvar = L_b^-T (I - A'^-1) L_b^-1 = K^-1 - A^-1 (P2);
+  /// leaves tmpMM_ = I - A'^-1 (G1 continues from it).
+  void alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept {
+    using Eigen::Upper;
+    tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
+    alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;
+    Apinv_.noalias() = LDinv_.transpose().template triangularView<Upper>() * LDinv_;
+    tmpMM_ = MatMM::Identity() - Apinv_;
+    sandwich(tmpMM_, Cvar);
+  }
+
   /// out = L_b^-T T L_b^-1 with triangular products (half the work of two general products).
   void sandwich(const MatMM& T, MatMM& out) noexcept {
     tmpMM2_.noalias() = T * Lbinv_.template triangularView<Eigen::Lower>();
