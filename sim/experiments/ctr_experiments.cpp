@@ -42,9 +42,9 @@ class Bench {
         learned_(std::make_unique<Model>()),
         hybrid_(std::make_unique<Model>()) {
     mean_ctx_.model = &hybrid_solver_;
-    learned_config_ = model_config(o, offset);
+    learned_config_ = model_config(o, offset, o.learned_fit);
     learned_mean_ = o.learned_mean;
-    Model::Config hc = model_config(o, offset);
+    Model::Config hc = model_config(o, offset, o.hybrid_fit);
     hc.mean_function.fn = &CosseratMean::evaluate;
     hc.mean_function.context = &mean_ctx_;
     hybrid_->configure(hc);

@@ -22,6 +22,23 @@ namespace ogpoe::ctr::experiments {
 inline constexpr int kModels = 3;  // analytical, learned, hybrid
 inline constexpr const char* kModelNames[kModels] = {"analytical", "learned", "hybrid"};
 
+/// Fit settings of one GP model; each value that is unset (NaN / negative) keeps the shared
+/// setting of ExperimentOptions or the library default. ExperimentOptions::learned_fit and
+/// hybrid_fit configure the two GP models separately (docs/results/ctr.md, the load sweep).
+struct ModelFitOverrides {
+  double lambda = -1;                     ///< DP-means radius (default: ExperimentOptions::lambda)
+  double signal_variance_upper_mm2 = -1;  ///< default: ExperimentOptions's
+  double noise_variance_lower_mm2 = -1;   ///< the noise floor (library default 1e-6)
+  double noise_variance_upper_mm2 = -1;   ///< library default 1e1
+  double lengthscale_lower = -1;          ///< scaled input units (library default 1e-3)
+  double lengthscale_upper = -1;          ///< scaled input units (the model caps it at 2 lambda)
+  double log_prior_std = -1;              ///< weak log-hyperparameter priors (library: off)
+  int max_iterations = -1;                ///< default: ExperimentOptions::max_iterations
+  long shared_hyper_after_samples = -1;   ///< OgpoeConfig's schedule (library: 0, off)
+  int frozen_max_iterations = -1;         ///< OgpoeConfig's (library: 0)
+  int fusion_nearest = -1;                ///< OgpoeConfig's (library: 0, all experts)
+};
+
 struct ExperimentOptions {
   double lambda = 3.75;  ///< DP-means radius in scaled joint units (the paper)
   // Fixed input scaling (q - q0) / scale: translations in units of 5 mm, rotations in rad, so the
@@ -33,6 +50,9 @@ struct ExperimentOptions {
   int passes = 2;
   int triangle_points_per_edge = 100;
   std::uint64_t seed = 42;  ///< near-home samples; the EM noise has its own seed
+  /// Runtime driver: the simulated tracker's noise seed (0: the tracker's default). Only for
+  /// checking that a result does not hinge on one noise draw; the reported runs use the default.
+  std::uint64_t tracker_seed = 0;
   /// Prior mean of the learned model (data_mean.hpp). Constant = the paper's variant.
   LearnedMean learned_mean = LearnedMean::Constant;
   /// Upper bound of the experts' signal variance [mm^2] (ExpertFitOptions). The library default
@@ -49,6 +69,8 @@ struct ExperimentOptions {
   int max_iterations = 20;
   int points_limit =
       0;  ///< runtime driver: only the first N trajectory points (0 = all; smoke tests)
+  ModelFitOverrides learned_fit;  ///< the learned model's own settings (unset: shared)
+  ModelFitOverrides hybrid_fit;   ///< the hybrid model's own settings (unset: shared)
 };
 
 /// One step of an experiment, all positions in mm (tracker/world frame).

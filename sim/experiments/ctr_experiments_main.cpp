@@ -21,6 +21,65 @@ using namespace ogpoe::ctr::experiments;
 
 namespace {
 
+// --learned / --hybrid / --gp KEY=VALUE: one model's fit settings (ModelFitOverrides).
+bool parse_override(const char* kv, ModelFitOverrides& v) {
+  const char* eq = std::strchr(kv, '=');
+  if (eq == nullptr) return false;
+  const std::string key(kv, static_cast<std::size_t>(eq - kv));
+  char* end = nullptr;
+  const double x = std::strtod(eq + 1, &end);
+  if (end == eq + 1 || *end != '\0') return false;
+  if (key == "lambda") {
+    v.lambda = x;
+  } else if (key == "sf2-upper") {
+    v.signal_variance_upper_mm2 = x;
+  } else if (key == "sn2-lower") {
+    v.noise_variance_lower_mm2 = x;
+  } else if (key == "sn2-upper") {
+    v.noise_variance_upper_mm2 = x;
+  } else if (key == "ell-lower") {
+    v.lengthscale_lower = x;
+  } else if (key == "ell-upper") {
+    v.lengthscale_upper = x;
+  } else if (key == "prior-std") {
+    v.log_prior_std = x;
+  } else if (key == "iterations") {
+    v.max_iterations = static_cast<int>(x);
+  } else if (key == "shared-after") {
+    v.shared_hyper_after_samples = static_cast<long>(x);
+  } else if (key == "frozen-iterations") {
+    v.frozen_max_iterations = static_cast<int>(x);
+  } else if (key == "nearest") {
+    v.fusion_nearest = static_cast<int>(x);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+void print_overrides(const char* name, const ModelFitOverrides& v) {
+  std::string s;
+  char buf[64];
+  auto add = [&](const char* key, double x, bool set) {
+    if (!set) return;
+    std::snprintf(buf, sizeof buf, " %s=%g", key, x);
+    s += buf;
+  };
+  add("lambda", v.lambda, v.lambda > 0);
+  add("sf2-upper", v.signal_variance_upper_mm2, v.signal_variance_upper_mm2 > 0);
+  add("sn2-lower", v.noise_variance_lower_mm2, v.noise_variance_lower_mm2 > 0);
+  add("sn2-upper", v.noise_variance_upper_mm2, v.noise_variance_upper_mm2 > 0);
+  add("ell-lower", v.lengthscale_lower, v.lengthscale_lower > 0);
+  add("ell-upper", v.lengthscale_upper, v.lengthscale_upper > 0);
+  add("prior-std", v.log_prior_std, v.log_prior_std >= 0);
+  add("iterations", v.max_iterations, v.max_iterations >= 0);
+  add("shared-after", static_cast<double>(v.shared_hyper_after_samples),
+      v.shared_hyper_after_samples >= 0);
+  add("frozen-iterations", v.frozen_max_iterations, v.frozen_max_iterations >= 0);
+  add("nearest", v.fusion_nearest, v.fusion_nearest >= 0);
+  std::printf("%s model settings:%s\n", name, s.empty() ? " shared" : s.c_str());
+}
+
 void print_row(const char* label, const ErrorStats& s) {
   std::printf("  %-34s %6.2f +- %5.2f mm   max %6.2f mm\n", label, s.mean, s.std, s.max);
 }
@@ -109,6 +168,7 @@ int main(int argc, char** argv) {
   ExperimentOptions o;
   std::string csv_dir;
   bool direct = false;
+  bool run_free = true, run_load = true;
   for (int i = 1; i < argc; ++i) {
     const bool has_value = i + 1 < argc;
     if (std::strcmp(argv[i], "--csv-dir") == 0 && has_value) {
@@ -117,6 +177,17 @@ int main(int argc, char** argv) {
       // The CI version (tests/experiments): shorter paths, same models.
       o.workspace_points = kQuickWorkspacePoints;
       o.triangle_points_per_edge = kQuickTrianglePointsPerEdge;
+    } else if (std::strcmp(argv[i], "--only") == 0 && has_value) {
+      // One experiment only (sweeps); the CSV of the other is not written.
+      const char* v = argv[++i];
+      run_free = std::strcmp(v, "free") == 0;
+      run_load = std::strcmp(v, "load") == 0;
+      if (!run_free && !run_load) {
+        std::fprintf(stderr, "--only: free or load\n");
+        return 2;
+      }
+    } else if (std::strcmp(argv[i], "--tracker-seed") == 0 && has_value) {
+      o.tracker_seed = std::strtoull(argv[++i], nullptr, 0);
     } else if (std::strcmp(argv[i], "--realtime") == 0) {
       o.realtime = true;
     } else if (std::strcmp(argv[i], "--direct") == 0) {
@@ -143,12 +214,27 @@ int main(int argc, char** argv) {
       o.alpha_scale_rad = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--beta-scale") == 0 && has_value) {
       o.beta_scale_m = std::atof(argv[++i]);
+    } else if ((std::strcmp(argv[i], "--learned") == 0 || std::strcmp(argv[i], "--hybrid") == 0 ||
+                std::strcmp(argv[i], "--gp") == 0) &&
+               has_value) {
+      const bool learned = argv[i][2] != 'h', hybrid = argv[i][2] != 'l';
+      const char* kv = argv[++i];
+      if ((learned && !parse_override(kv, o.learned_fit)) ||
+          (hybrid && !parse_override(kv, o.hybrid_fit))) {
+        std::fprintf(stderr,
+                     "bad model setting %s (KEY=VALUE, KEY one of lambda sf2-upper "
+                     "sn2-lower sn2-upper ell-lower ell-upper prior-std iterations shared-after "
+                     "frozen-iterations nearest)\n",
+                     kv);
+        return 2;
+      }
     } else {
       std::fprintf(
           stderr,
           "usage: %s [--realtime | --direct] [--quick] [--csv-dir DIR] [--learned-mean "
           "constant|linear] [--signal-variance-upper MM2] [--lambda L] [--alpha-scale RAD] "
-          "[--beta-scale M] [--max-iterations N] [--no-tick-predictions]\n",
+          "[--beta-scale M] [--max-iterations N] [--no-tick-predictions] [--learned|--hybrid|--gp "
+          "KEY=VALUE]...\n",
           argv[0]);
       return 2;
     }
@@ -163,6 +249,8 @@ int main(int argc, char** argv) {
       o.lambda, o.beta_scale_m, o.alpha_scale_rad,
       o.learned_mean == LearnedMean::Constant ? "constant (paper)" : "linear least squares",
       o.signal_variance_upper_mm2);
+  print_overrides("learned", o.learned_fit);
+  print_overrides("hybrid", o.hybrid_fit);
   if (direct) {
     std::printf("driver: models called directly (no runtime), one sample per update\n");
   } else if (o.realtime) {
@@ -178,75 +266,105 @@ int main(int argc, char** argv) {
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Result fs = direct ? run_free_space(o) : run_free_space_runtime(o);
-  if (fs.steps.empty()) {
-    std::printf("free-space run failed: %s\n", fs.runtime.stop_reason.c_str());
-    return 1;
-  }
-  std::printf("\nFree space: 50 near-home samples, %d-point trajectory x %d\n", o.workspace_points,
-              o.passes);
-  for (int pass = -1; pass < o.passes; ++pass) {
-    for (int m = 0; m < kModels; ++m) {
-      for (int t = 0; t < 2; ++t) {
-        char label[64];
-        std::snprintf(label, sizeof label, "%s %s vs %s",
-                      pass < 0 ? "all " : (pass == 0 ? "pass1" : "pass2"), kModelNames[m],
-                      t ? "true" : "measured");
-        print_row(label, pass_stats(fs, m, pass, t != 0));
+  Result fs;
+  if (run_free) {
+    fs = direct ? run_free_space(o) : run_free_space_runtime(o);
+    if (fs.steps.empty()) {
+      std::printf("free-space run failed: %s\n", fs.runtime.stop_reason.c_str());
+      return 1;
+    }
+    std::printf("\nFree space: 50 near-home samples, %d-point trajectory x %d\n",
+                o.workspace_points, o.passes);
+    for (int pass = -1; pass < o.passes; ++pass) {
+      for (int m = 0; m < kModels; ++m) {
+        for (int t = 0; t < 2; ++t) {
+          char label[64];
+          std::snprintf(label, sizeof label, "%s %s vs %s",
+                        pass < 0 ? "all " : (pass == 0 ? "pass1" : "pass2"), kModelNames[m],
+                        t ? "true" : "measured");
+          print_row(label, pass_stats(fs, m, pass, t != 0));
+        }
       }
     }
+    std::printf("  experts K at end: learned %d, hybrid %d\n", fs.steps.back().experts_learned,
+                fs.steps.back().experts_hybrid);
+    print_timing(fs);
   }
-  std::printf("  experts K at end: learned %d, hybrid %d\n", fs.steps.back().experts_learned,
-              fs.steps.back().experts_hybrid);
-  print_timing(fs);
 
-  const Result dl = direct ? run_dynamic_load(o) : run_dynamic_load_runtime(o);
-  std::printf("\nDynamic load: triangle %d points x %d, obstacle on pass 1 only\n",
-              3 * o.triangle_points_per_edge, o.passes);
-  if (dl.steps.empty()) {
-    std::printf("  dynamic-load run failed: %s\n",
-                dl.runtime.used ? dl.runtime.stop_reason.c_str() : "triangle trajectory");
-    return 1;
-  }
-  for (int pass = -1; pass < o.passes; ++pass)
-    for (int m = 0; m < kModels; ++m) {
-      char label[64];
-      std::snprintf(label, sizeof label, "%s %s vs measured",
-                    pass < 0 ? "all " : (pass == 0 ? "pass1" : "pass2"), kModelNames[m]);
-      print_row(label, pass_stats(dl, m, pass, false));
+  Result dl;
+  if (run_load) {
+    dl = direct ? run_dynamic_load(o) : run_dynamic_load_runtime(o);
+    std::printf("\nDynamic load: triangle %d points x %d, obstacle on pass 1 only\n",
+                3 * o.triangle_points_per_edge, o.passes);
+    if (dl.steps.empty()) {
+      std::printf("  dynamic-load run failed: %s\n",
+                  dl.runtime.used ? dl.runtime.stop_reason.c_str() : "triangle trajectory");
+      return 1;
     }
-  // Contact events: first contact, first step after leaving the obstacle, and (pass 2) the first
-  // step of the former contact region, i.e. after the removal.
-  int contact_on = -1, contact_off = -1, removed = -1;
-  for (std::size_t i = 0; i < dl.steps.size(); ++i) {
-    const StepRecord& s = dl.steps[i];
-    if (s.pass != 0) break;
-    if (s.in_contact && contact_on < 0) contact_on = static_cast<int>(i);
-    if (!s.in_contact && contact_on >= 0 && contact_off < 0) contact_off = static_cast<int>(i);
+    for (int pass = -1; pass < o.passes; ++pass)
+      for (int m = 0; m < kModels; ++m) {
+        char label[64];
+        std::snprintf(label, sizeof label, "%s %s vs measured",
+                      pass < 0 ? "all " : (pass == 0 ? "pass1" : "pass2"), kModelNames[m]);
+        print_row(label, pass_stats(dl, m, pass, false));
+      }
+    // Contact events: first contact, first step after leaving the obstacle, and (pass 2) the first
+    // step of the former contact region, i.e. after the removal.
+    int contact_on = -1, contact_off = -1, removed = -1;
+    for (std::size_t i = 0; i < dl.steps.size(); ++i) {
+      const StepRecord& s = dl.steps[i];
+      if (s.pass != 0) break;
+      if (s.in_contact && contact_on < 0) contact_on = static_cast<int>(i);
+      if (!s.in_contact && contact_on >= 0 && contact_off < 0) contact_off = static_cast<int>(i);
+    }
+    int contacts = 0;
+    for (const StepRecord& s : dl.steps) contacts += s.in_contact ? 1 : 0;
+    if (contact_on >= 0) removed = contact_on + 3 * o.triangle_points_per_edge;
+    std::printf("  contact at %d steps (pass-1 steps %d..%d)\n", contacts, contact_on,
+                contact_off - 1);
+    constexpr double kThreshold = 1.5;
+    // Each event's disturbance must start before the next event (contact -> leaving -> end of
+    // pass 1; removal -> end of the former contact region).
+    const int pass_len = 3 * o.triangle_points_per_edge;
+    for (int m = 1; m < kModels; ++m) {
+      std::printf(
+          "  %-8s recovery to < %.1f mm (5 steps): after contact %d, after leaving %d, after "
+          "removal %d steps\n",
+          kModelNames[m], kThreshold, recovery_steps(dl, m, contact_on, kThreshold, 5, contact_off),
+          recovery_steps(dl, m, contact_off, kThreshold, 5, pass_len),
+          recovery_steps(dl, m, removed, kThreshold, 5, contact_off + pass_len));
+    }
+    // Where the error comes from: mean error vs measured over the segments of each pass (pass 2's
+    // "former contact" steps are the un-learning after the removal).
+    if (contact_on >= 0 && contact_off > contact_on) {
+      const int seg[6][2] = {{0, contact_on},
+                             {contact_on, contact_off},
+                             {contact_off, pass_len},
+                             {pass_len, pass_len + contact_on},
+                             {pass_len + contact_on, pass_len + contact_off},
+                             {pass_len + contact_off, 2 * pass_len}};
+      std::printf(
+          "  segments, mean error vs measured [mm]: pass 1 before contact / contact / after; "
+          "pass 2 before / former contact region / after\n");
+      for (int m = 0; m < kModels; ++m) {
+        std::printf("    %-10s", kModelNames[m]);
+        for (const auto& g : seg) {
+          double sum = 0;
+          int n = 0;
+          for (int i = g[0]; i < g[1] && i < static_cast<int>(dl.steps.size()); ++i, ++n)
+            sum += dl.steps[static_cast<std::size_t>(i)].error_measured_mm[m];
+          std::printf(" %6.2f", n > 0 ? sum / n : 0.0);
+        }
+        std::printf("\n");
+      }
+    }
+    print_timing(dl);
   }
-  int contacts = 0;
-  for (const StepRecord& s : dl.steps) contacts += s.in_contact ? 1 : 0;
-  if (contact_on >= 0) removed = contact_on + 3 * o.triangle_points_per_edge;
-  std::printf("  contact at %d steps (pass-1 steps %d..%d)\n", contacts, contact_on,
-              contact_off - 1);
-  constexpr double kThreshold = 1.5;
-  // Each event's disturbance must start before the next event (contact -> leaving -> end of
-  // pass 1; removal -> end of the former contact region).
-  const int pass_len = 3 * o.triangle_points_per_edge;
-  for (int m = 1; m < kModels; ++m) {
-    std::printf(
-        "  %-8s recovery to < %.1f mm (5 steps): after contact %d, after leaving %d, after "
-        "removal %d steps\n",
-        kModelNames[m], kThreshold, recovery_steps(dl, m, contact_on, kThreshold, 5, contact_off),
-        recovery_steps(dl, m, contact_off, kThreshold, 5, pass_len),
-        recovery_steps(dl, m, removed, kThreshold, 5, contact_off + pass_len));
-  }
-  print_timing(dl);
   std::printf("\ntotal %.1f s\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   if (!csv_dir.empty()) {
-    if (!write_csv(fs, csv_dir + "/free_space.csv") ||
-        !write_csv(dl, csv_dir + "/dynamic_load.csv")) {
+    if ((run_free && !write_csv(fs, csv_dir + "/free_space.csv")) ||
+        (run_load && !write_csv(dl, csv_dir + "/dynamic_load.csv"))) {
       std::fprintf(stderr, "cannot write CSV to %s\n", csv_dir.c_str());
       return 1;
     }

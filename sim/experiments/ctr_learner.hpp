@@ -12,7 +12,10 @@
 //    copy, inside the triple-buffer slot (slots never move).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <memory>
@@ -53,10 +56,10 @@ class CtrLearner {
         hybrid_(std::make_unique<Model>()),
         worker_solver_(design),
         rt_mean_(rt_mean),
-        learned_config_(model_config(o, offset)),
+        learned_config_(model_config(o, offset, o.learned_fit)),
         fitter_(o.learned_mean, offset.data(), learned_config_.input_scale.data()) {
     worker_mean_.model = &worker_solver_;
-    Model::Config hc = model_config(o, offset);
+    Model::Config hc = model_config(o, offset, o.hybrid_fit);
     hc.mean_function.fn = &CosseratMean::evaluate;
     hc.mean_function.context = &worker_mean_;
     hybrid_->configure(hc);
@@ -83,7 +86,8 @@ class CtrLearner {
     double w0 = now_ms(CLOCK_MONOTONIC), c0 = now_ms(CLOCK_THREAD_CPUTIME_ID);
     const Status sl = learned_->add_batch(X, Y, n);
     double w1 = now_ms(CLOCK_MONOTONIC), c1 = now_ms(CLOCK_THREAD_CPUTIME_ID);
-    const Status sh = hybrid_->add_batch(X, Y, n);
+    BatchReport hrep;
+    const Status sh = hybrid_->add_batch(X, Y, n, &hrep);
     const double w2 = now_ms(CLOCK_MONOTONIC), c2 = now_ms(CLOCK_THREAD_CPUTIME_ID);
     if (sl != Status::Ok) ++learned_failures_;
     if (sh != Status::Ok) ++hybrid_failures_;
@@ -95,6 +99,7 @@ class CtrLearner {
       times_.hybrid_wall.push_back(w2 - w1);
       times_.hybrid_cpu.push_back(c2 - c1);
     }
+    if (trace_) trace(hrep);
     return sl != Status::Ok ? sl : sh;
   }
 
@@ -167,6 +172,18 @@ class CtrLearner {
   long mean_solve_failures() const noexcept { return worker_mean_.failures; }
 
  private:
+  // OGPOE_CTR_TRACE: each model's first expert after every update (diagnosis only).
+  void trace(const BatchReport& r) const noexcept {
+    std::printf("trace %ld it %d", samples_, r.iterations);
+    for (const Model* m : {learned_.get(), hybrid_.get()}) {
+      const auto& h = m->expert(0).hyper;
+      std::printf(" | %c K %d sf2 %.4g sn2 %.4g ell", m == learned_.get() ? 'L' : 'H', m->experts(),
+                  std::exp(h.kernel.log_sf2), std::exp(h.log_sn2));
+      for (int d = 0; d < 6; ++d) std::printf(" %.3g", std::exp(h.kernel.log_ell(d)));
+    }
+    std::printf("\n");
+  }
+
   static double now_ms(clockid_t id) noexcept {
     timespec ts{};
     clock_gettime(id, &ts);
@@ -181,6 +198,7 @@ class CtrLearner {
   MeanFitter fitter_;
   MeanParams mean_params_;
   bool configured_ = false;
+  bool trace_ = std::getenv("OGPOE_CTR_TRACE") != nullptr;
   long samples_ = 0;
   UpdateTimes times_;
   double init_update_ms_ = 0;

@@ -32,16 +32,28 @@ struct CosseratMean {
   }
 };
 
-inline Model::Config model_config(const ExperimentOptions& o, const JointVector& offset) noexcept {
+/// The configuration of one GP model: the shared options, then that model's overrides.
+inline Model::Config model_config(const ExperimentOptions& o, const JointVector& offset,
+                                  const ModelFitOverrides& v) noexcept {
   Model::Config c;
-  c.lambda = o.lambda;
+  c.lambda = v.lambda > 0 ? v.lambda : o.lambda;
   c.input_offset = offset;
   for (int j = 0; j < 3; ++j) {
     c.input_scale(j) = o.beta_scale_m;
     c.input_scale(j + 3) = o.alpha_scale_rad;
   }
-  c.fit.signal_variance_upper = o.signal_variance_upper_mm2;
-  c.fit.max_iterations = o.max_iterations;
+  c.fit.signal_variance_upper =
+      v.signal_variance_upper_mm2 > 0 ? v.signal_variance_upper_mm2 : o.signal_variance_upper_mm2;
+  c.fit.max_iterations = v.max_iterations >= 0 ? v.max_iterations : o.max_iterations;
+  if (v.noise_variance_lower_mm2 > 0) c.fit.noise_variance_lower = v.noise_variance_lower_mm2;
+  if (v.noise_variance_upper_mm2 > 0) c.fit.noise_variance_upper = v.noise_variance_upper_mm2;
+  if (v.lengthscale_lower > 0) c.fit.lengthscale_lower = v.lengthscale_lower;
+  if (v.lengthscale_upper > 0) c.fit.lengthscale_upper = v.lengthscale_upper;
+  if (v.log_prior_std >= 0) c.fit.log_prior_std = v.log_prior_std;
+  if (v.shared_hyper_after_samples >= 0)
+    c.shared_hyper_after_samples = v.shared_hyper_after_samples;
+  if (v.frozen_max_iterations >= 0) c.frozen_max_iterations = v.frozen_max_iterations;
+  if (v.fusion_nearest >= 0) c.fusion_nearest = v.fusion_nearest;
   return c;
 }
 

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -111,7 +113,7 @@ class RecordingTip final : public sim::TipSource {
 // clients. Lock-step: ManualClock driven by the loop's SimulatedClock. Real time: LinuxClock and
 // a 1 kHz simulation thread for the devices (the network and the line are thread-safe).
 struct World {
-  World(bool realtime, const JointVector& start, std::size_t max_frames)
+  World(bool realtime, const JointVector& start, std::size_t max_frames, std::uint64_t tracker_seed)
       : clock(realtime ? static_cast<hal::Clock&>(linux_clock) : manual),
         net(clock),
         link(clock, 115200),
@@ -124,6 +126,7 @@ struct World {
       initial[j] = co::kCtrJointTable[j].to_counts(start(static_cast<Eigen::Index>(j)));
     drives.add_ctr_drives(initial);
     drives.poll(*drive_port, clock.now_ns());
+    if (tracker_seed != 0) tracker_params.seed = tracker_seed;
     tracker.init(link.b(), tip, tracker_params);
     client.init(link.a(), clock, hal::ndi::TrackerConfig{});
     master_ok = master.init(*master_port, clock, co::MasterConfig{});
@@ -612,7 +615,7 @@ Result run_runtime(const ExperimentOptions& o, const std::vector<JointVector>& p
   // Bounds, far above what a run needs (~0.1 s per point, ~0.1 s per initial sample).
   const std::uint64_t max_ticks = 120000 + 1000 * static_cast<std::uint64_t>(total);
   const std::size_t max_frames = static_cast<std::size_t>(max_ticks / 25 + 1000);
-  auto world = std::make_unique<World>(o.realtime, start, max_frames);
+  auto world = std::make_unique<World>(o.realtime, start, max_frames, o.tracker_seed);
   if (obstacle != nullptr) world->tip.set_obstacle_plane(*obstacle);
   res.runtime.used = true;
   if (!world->master_ok) {
@@ -665,6 +668,17 @@ Result run_runtime(const ExperimentOptions& o, const std::vector<JointVector>& p
   const double wall_s = 1e-9 * static_cast<double>(mono_ns() - w0);
   if (o.realtime) world->stop_thread();
   app->finish(res);
+  if (std::getenv("OGPOE_CTR_DIAG") != nullptr) {  // the experts' hyperparameters at the end
+    for (const Model* mdl : {&learner->learned(), &learner->hybrid()})
+      for (int k = 0; k < mdl->experts(); ++k) {
+        const auto& h = mdl->expert(k).hyper;
+        std::printf("  %s expert %d: sf2 %.3g sn2 %.3g n %ld ell",
+                    mdl == &learner->learned() ? "learned" : "hybrid", k,
+                    std::exp(h.kernel.log_sf2), std::exp(h.log_sn2), mdl->expert(k).samples_seen);
+        for (int d = 0; d < 6; ++d) std::printf(" %.3g", std::exp(h.kernel.log_ell(d)));
+        std::printf("\n");
+      }
+  }
   fill_metrics(res, runtime, *learner, *app, io, hal_io, o.realtime, wall_s, log);
   res.failed_solves = static_cast<int>(world->tip.failed() + rt_mean.failures +
                                        app->analytical_failures + learner->mean_solve_failures());
