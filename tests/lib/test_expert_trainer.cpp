@@ -182,6 +182,34 @@ TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
   }
 }
 
+// Far from every inducing point the prediction is the prior (mean 0, V = sf2) to rounding, and
+// no intermediate is subnormal (the kernel floor): a far query costs what a near one does.
+TEST(ExpertTrainer, FarQueryPredictsThePriorWithoutSubnormals) {
+  static ogpoe::ExpertTrainer<1, 15, 1, 100> trainer;
+  const ogpoe::toy::SincStream s(9);
+  ogpoe::SparseGpExpert<1, 15, 1> e;
+  e.hyper.kernel.log_ell(0) = std::log(0.5);
+  e.hyper.log_sn2 = std::log(0.1);
+  double X[100], Y[100];
+  for (int i = 0; i < 100; ++i) {
+    X[i] = s.x[static_cast<std::size_t>(5 * i)] / 2.3;
+    Y[i] = s.y[static_cast<std::size_t>(5 * i)];
+  }
+  ASSERT_EQ(trainer.update(e, X, Y, 100, toy_options()), ogpoe::Status::Ok);
+  ogpoe::GpPredictor<1, 15, 1> p;
+  p.load(e);
+  for (double far : {40.0, 1e3, -1e6}) {
+    Eigen::Matrix<double, 1, 1> x;
+    x(0) = far;
+    const auto g = p.predict(x);
+    const double sf2 = std::exp(e.hyper.kernel.log_sf2);
+    EXPECT_LT(std::fabs(g.mean(0)), 1e-60) << far;
+    EXPECT_NEAR(g.latent_variance, sf2, 1e-12 * sf2) << far;
+    EXPECT_EQ(std::fpclassify(g.latent_variance), FP_NORMAL);
+    EXPECT_NE(std::fpclassify(g.mean(0)), FP_SUBNORMAL) << far;
+  }
+}
+
 template <class E>
 bool same_state(const E& a, const E& b) {
   return a.Z == b.Z && a.P == b.P && a.H == b.H && a.alpha == b.alpha && a.Cvar == b.Cvar &&

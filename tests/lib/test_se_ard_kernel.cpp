@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "ogpoe/se_ard_kernel.hpp"
@@ -199,7 +201,8 @@ TEST(SeArdKernel, AdjointOnBlocksOfLargerStorageEqualsFixedSize) {
   Kstore.setZero();
   k.cross(A, B, K);
   k.cross(A, Bstore.leftCols(NB), Kstore.leftCols(NB));
-  EXPECT_EQ((K - Kstore.leftCols(NB)).cwiseAbs().maxCoeff(), 0.0);
+  // A block may take the exp's scalar tail where the fixed-size matrix takes a packet: rounding.
+  EXPECT_LT((K - Kstore.leftCols(NB)).cwiseAbs().maxCoeff(), 4e-16 * K.cwiseAbs().maxCoeff());
   double sf1 = 0.0, sf2 = 0.0;
   Kernel::Vector e1 = Kernel::Vector::Zero(), e2 = Kernel::Vector::Zero();
   MatA g1 = MatA::Zero(), g2 = MatA::Zero();
@@ -212,6 +215,31 @@ TEST(SeArdKernel, AdjointOnBlocksOfLargerStorageEqualsFixedSize) {
   EXPECT_NEAR(sf1, sf2, 1e-13);
   EXPECT_LT((e1 - e2).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((g1 - g2).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// Far-apart points: the kernel value is floored at exp(kKernelLogFloor), a normal number, never a
+// subnormal (whose arithmetic costs x86 a microcode assist per operation: a data-dependent
+// slowdown, docs/wcet.md) and never zero; near points are unaffected.
+TEST(SeArdKernel, FarPointsGiveTheFlooredValueNeverASubnormal) {
+  Kernel k;
+  k.log_sf2 = std::log(3.0);
+  k.log_ell.setConstant(std::log(0.1));
+  MatA A = MatA::Zero();
+  MatB B;
+  for (int j = 0; j < NB; ++j) B.col(j).setConstant(10.0 + 10.0 * j);  // r^2 from 3e4 to 4.8e5
+  MatK K;
+  k.cross(A, B, K);
+  const double floor_value = std::exp(ogpoe::kKernelLogFloor);
+  for (Eigen::Index i = 0; i < K.size(); ++i) {
+    EXPECT_EQ(std::fpclassify(K(i)), FP_NORMAL) << K(i);
+    EXPECT_GE(K(i), std::numeric_limits<double>::min());
+    EXPECT_NEAR(K(i), floor_value, 1e-15 * floor_value);
+  }
+  EXPECT_EQ(std::fpclassify(k(A.col(0), B.col(NB - 1))), FP_NORMAL);
+  // Within the floor's reach the definition holds exactly as before.
+  B.setConstant(0.05);
+  k.cross(A, B, K);
+  EXPECT_NEAR(K(0, 0), 3.0 * std::exp(-0.5 * D * 0.25), 1e-15);
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 //   last-level cache), and with a noisy neighbour process streaming through memory;
 //   one bound + gradient evaluation (online branch), the L-BFGS-B optimiser's own work between
 //   evaluations (one iteration minus its objective calls), one full expert update
-//   (D=21, M=50, N=100, default caps: 60 iterations, 120 evaluations).
+//   (D=21, M=50, N=100, default caps: 40 iterations, 80 evaluations); and a control: a pure
+//   register-only spin of the predict's duration, timed the same way (the platform's own tail).
 // Every buffer is allocated during initialisation; the whole measurement phase runs inside one
 // AllocationScope and the harness fails if it saw a heap call. The figures are observed maxima on
 // this machine, not guarantees. Modes: (default) the long run, --quick (CI-sized), --smoke
@@ -19,8 +20,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -40,7 +43,7 @@ struct Options {
   long calls = 1000000;       // predict calls per shape and condition
   long flushed_calls = -1;    // flushed condition (each call walks the buffer); -1: calls
   long bound_calls = 20000;   // bound + gradient evaluations
-  long optimiser_runs = 200;  // L-BFGS-B runs (each up to 60 iterations)
+  long optimiser_runs = 200;  // L-BFGS-B runs (each up to 40 iterations)
   long updates = 1000;        // full expert updates
   int fixture_iterations = 20;
   std::size_t flush_bytes = std::size_t{64} << 20;  // > the LLC of the machines we target
@@ -108,11 +111,34 @@ Stats stats_of(const Series& s, std::vector<float>& scratch) {
 // Reads every cache line of a buffer larger than the LLC: evicts the model's data and code-side
 // data structures (docs/wcet.md, "flushed").
 volatile unsigned g_flush_sink = 0;
+volatile std::uint64_t sink_spin = 0;
 void flush_caches(const unsigned char* buf, std::size_t bytes) noexcept {
   unsigned acc = 0;
   for (std::size_t i = 0; i < bytes; i += 64) acc += buf[i];
   g_flush_sink = g_flush_sink + acc;
 }
+
+// The control: a dependent chain of integer multiply-adds, no memory access. Its duration does not
+// depend on caches or data, so whatever tail it shows (interrupts, the hypervisor taking the vCPU,
+// SMIs) is the platform's, not the code's.
+__attribute__((noinline)) std::uint64_t spin(long iterations) noexcept {
+  std::uint64_t x = 0x9e3779b97f4a7c15ull;
+  for (long i = 0; i < iterations; ++i) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    __asm__ volatile("" : "+r"(x));
+  }
+  return x;
+}
+
+// The kernel stops SCHED_FIFO tasks that ran sched_rt_runtime_us (950 ms) of a 1 s period for
+// the rest of it (docs/wcet.md): a measurement loop that never sleeps would time those 50 ms
+// pauses. Resting 100 ms (untimed) after every 400 ms of measuring keeps every 1 s window under
+// 900 ms of run time, so no sample contains a throttle.
+struct ThrottleGuard {
+  bool active = false;
+  std::int64_t since = 0;
+  void rest_if_due() noexcept;
+};
 
 int pick_cpu(int requested) {
   cpu_set_t set;
@@ -189,6 +215,16 @@ void set_optimiser_problem(const SarcosExpert& e) {
   g_upper.segment<D>(1).setConstant(std::log(2.0));
   g_lower(D + 1) = std::log(1e-6);
   g_upper(D + 1) = std::log(1e1);
+}
+
+void ThrottleGuard::rest_if_due() noexcept {
+  if (!active) return;
+  const std::int64_t t = now_ns();
+  if (t - since < 400000000) return;
+  timespec rest{0, 100000000};
+  while (clock_nanosleep(CLOCK_MONOTONIC, 0, &rest, &rest) == EINTR) {
+  }
+  since = now_ns();
 }
 
 std::string machine_label() {
@@ -322,15 +358,16 @@ int main(int argc, char** argv) {
   std::vector<unsigned char> flush(o.flush_bytes, 1);
   const char* conditions[3] = {"warm", "flushed", "noisy"};
   std::vector<Series> series;
-  series.reserve(16);
+  series.reserve(24);  // add() hands out references: never reallocate
   auto add = [&](const std::string& name, long capacity, const char* unit = "ns") -> Series& {
     series.push_back(Series{name, unit, std::vector<float>(static_cast<std::size_t>(capacity)), 0});
     return series.back();
   };
-  Series* pred[2][3];
+  Series* pred[3][3] = {};
   for (int c = 0; c < 3; ++c) {
     pred[0][c] = &add(std::string("predict_sarcos_") + conditions[c], o.calls);
     pred[1][c] = &add(std::string("predict_ctr_") + conditions[c], o.calls);
+    if (c < 2) pred[2][c] = &add(std::string("control_spin_") + conditions[c], o.calls);
   }
   Series& bound_s = add("bound_eval_sarcos_warm", o.bound_calls);
   Series& gaps_s = add("lbfgsb_work_between_evals", o.optimiser_runs * 130);
@@ -362,8 +399,32 @@ int main(int argc, char** argv) {
   objective.scale = 1.0 / static_cast<double>(kBatch * kSarcosR);
   objective.hook = objective_hook;
   objective.context = &timer;
-  ogpoe::ExpertFitOptions fit;  // the defaults: 60 iterations, 120 evaluations
+  ogpoe::ExpertFitOptions fit;  // the defaults: 40 iterations, 80 evaluations
   fit.lengthscale_upper = 2.0;  // 2 lambda, as the model sets it
+
+  // The control spin lasts as long as the warm D = 21 predict (medians of short calibration runs).
+  long spin_iterations = 1;
+  {
+    double mean[3], var[3];
+    std::vector<double> t(501);
+    for (double& ti : t) {
+      const std::int64_t t0 = now_ns();
+      predict_sarcos(g_sarcos_snap, g_sarcos_q, mean, var);
+      ti = static_cast<double>(now_ns() - t0);
+    }
+    std::nth_element(t.begin(), t.begin() + 250, t.end());
+    const double predict_ns = t[250];
+    for (double& ti : t) {
+      const std::int64_t t0 = now_ns();
+      sink_spin = sink_spin + spin(100000);
+      ti = static_cast<double>(now_ns() - t0);
+    }
+    std::nth_element(t.begin(), t.begin() + 250, t.end());
+    spin_iterations = std::max(1L, static_cast<long>(100000.0 * predict_ns / t[250]));
+  }
+  ThrottleGuard guard;
+  guard.active = fifo;
+  guard.since = now_ns();
 
   // --- Measurement phase: no heap from here to the end of the scope.
   Eigen::internal::set_is_malloc_allowed(false);
@@ -380,22 +441,28 @@ int main(int argc, char** argv) {
         while (now_ns() < until) {
         }
       }
-      for (int shape = 0; shape < 2; ++shape) {
+      for (int shape = 0; shape < 3; ++shape) {
+        if (pred[shape][c] == nullptr) continue;
         Series& s = *pred[shape][c];
         const long calls = c == 1 ? std::min(o.flushed_calls, o.calls) : o.calls;
         progress(s.name.c_str(), 0, calls);
-        double mean[3], var[3];
+        double mean[3] = {}, var[3] = {};
         for (long i = 0; i < calls; ++i) {
           const int q = static_cast<int>(i % kQueries);
           if (c == 1) flush_caches(flush.data(), flush.size());
           const std::int64_t t0 = now_ns();
-          const bool r = shape == 0
-                             ? predict_sarcos(g_sarcos_snap, g_sarcos_q + q * kSarcosD, mean, var)
-                             : predict_ctr(g_ctr_snap, g_ctr_q + q * kCtrD, mean, var);
+          bool r = true;
+          if (shape == 0)
+            r = predict_sarcos(g_sarcos_snap, g_sarcos_q + q * kSarcosD, mean, var);
+          else if (shape == 1)
+            r = predict_ctr(g_ctr_snap, g_ctr_q + q * kCtrD, mean, var);
+          else
+            sink_spin = sink_spin + spin(spin_iterations);
           const std::int64_t t1 = now_ns();
           s.push(static_cast<double>(t1 - t0));
           ok = ok && r;
           sink += mean[0] + var[0];
+          guard.rest_if_due();
         }
       }
     }
@@ -411,6 +478,7 @@ int main(int argc, char** argv) {
       bound_s.push(static_cast<double>(t1 - t0));
       ok = ok && r && std::isfinite(F);
       sink += F;
+      guard.rest_if_due();
     }
 
     progress("lbfgsb runs", 0, o.optimiser_runs);
@@ -427,6 +495,7 @@ int main(int argc, char** argv) {
       if (res.iterations > 0) run_iter_s.push(static_cast<double>(t1 - t0) / res.iterations);
       ok = ok && std::isfinite(res.f);
       sink += res.f;
+      guard.rest_if_due();
     }
 
     progress(update_s.name.c_str(), 0, o.updates);
@@ -442,6 +511,7 @@ int main(int argc, char** argv) {
       update_evals.push(rep.evaluations);
       ok = ok && st == ogpoe::Status::Ok;
       sink += rep.free_energy;
+      guard.rest_if_due();
     }
     heap_calls = scope.count();
   }
@@ -483,6 +553,20 @@ int main(int argc, char** argv) {
               warm.median / kMaxExperts, kMaxExperts);
   std::printf("  timer: min back-to-back delta %lld ns (included in every sample)\n",
               static_cast<long long>(timer_min));
+  const Stats flushed = stats_of(*pred[0][1], scratch);
+  std::printf("  flushed p99.9 / warm median (D=21): %.2f; target <= 5\n",
+              flushed.p999 / warm.median);
+  if (pred[2][0]->n > 0) {
+    const Stats cw = stats_of(*pred[2][0], scratch);
+    const Stats cf = stats_of(*pred[2][1], scratch);
+    std::printf(
+        "  platform control (register-only spin of %ld iterations): warm median %.0f p99 %.0f "
+        "p99.9 %.0f ns; after a flush median %.0f p99 %.0f p99.9 %.0f ns\n",
+        spin_iterations, cw.median, cw.p99, cw.p999, cf.median, cf.p99, cf.p999);
+  }
+  std::printf("  RT-throttle rests: %s\n", guard.active
+                                               ? "100 ms after every 400 ms of measuring (untimed)"
+                                               : "none (not SCHED_FIFO)");
 
   // Memory: sizeof and the stack frames of the RT-path TU.
   std::printf(

@@ -10,6 +10,15 @@
 
 namespace ogpoe {
 
+/// Kernel exponents log sf2 - r^2/2 are floored here before exp. Far from the data they would
+/// otherwise reach exp(-708) and below: subnormal kernel values, and every multiply-add on a
+/// subnormal operand costs x86 cores a microcode assist (measured on the project machine:
+/// predict 0.57 -> 0.88 us per expert once the query is far from an expert's inducing points) —
+/// a data-dependent slowdown that a WCET figure must not have. exp(-200) = 1.4e-87 is absolute:
+/// it is below the rounding of any sum it enters next to sf2 >= 1e-30, and products of two such
+/// values (1.9e-174) stay normal.
+inline constexpr double kKernelLogFloor = -200.0;
+
 template <int D>
 struct SeArdKernel {
   static_assert(D >= 1, "input dimension must be positive");
@@ -28,7 +37,7 @@ struct SeArdKernel {
   double operator()(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) const noexcept {
     const Vector w = inverse_squared_lengthscales();
     const double r2 = ((a - b).array().square() * w.array()).sum();
-    return std::exp(log_sf2 - 0.5 * r2);
+    return std::exp(std::fmax(log_sf2 - 0.5 * r2, kKernelLogFloor));
   }
 
   /// K(i, j) = k(A.col(i), B.col(j)) for all columns of A (D x na) and B (D x nb); K is na x nb.
@@ -49,7 +58,7 @@ struct SeArdKernel {
         K(i, j) = r2;
       }
     }
-    K = (log_sf2 - 0.5 * K.array()).exp().matrix();
+    K = (log_sf2 - 0.5 * K.array()).max(kKernelLogFloor).exp().matrix();
   }
 
   /// Adjoint of K = cross(A, B) given G = dL/dK (na x nb) and K itself. Adds to the gradients

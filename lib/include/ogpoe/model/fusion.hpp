@@ -88,42 +88,52 @@ FusedPrediction<R> fuse(const ExpertOpinion<R>* ops, int count, FusionRule rule,
     out.latent_variance = std::fmax(second - out.mean.squaredNorm() / R, 0.0);
     return out;
   }
-  // Product rules.
-  double beta_sum = 0.0;
-  auto beta_of = [&](int i) {
-    switch (rule) {
-      case FusionRule::GPoE:
-      case FusionRule::RBCM:
-        return std::fmax(0.5 * (std::log(ops[i].prior_variance) - std::log(ops[i].latent_variance)),
-                         0.0);
-      default:
-        return 1.0;
-    }
-  };
-  for (int i = 0; i < count; ++i) beta_sum += beta_of(i);
-  const bool normalise = rule == FusionRule::GPoE;
-  // Far from every expert all betas vanish: gPoE then weights the experts equally.
-  const bool uniform = normalise && !(beta_sum > 1e-300);
-  double precision = 0.0, prior_precision = 0.0, noise = 0.0, wsum = 0.0;
+  // Product rules, in one pass with one log per expert (log s_i - log V_i = log(s_i / V_i)): the
+  // sums are accumulated with the unnormalised beta_i and normalised at the end, and the uniform
+  // sums for gPoE's all-betas-vanish fallback are accumulated beside them.
+  const bool entropy_weights = rule == FusionRule::GPoE || rule == FusionRule::RBCM;
+  const bool bcm = rule == FusionRule::BCM || rule == FusionRule::RBCM;
+  double beta_sum = 0.0, precision = 0.0, prior_precision = 0.0, noise = 0.0;
+  double u_precision = 0.0, u_noise = 0.0;  // uniform weights (gPoE fallback), unnormalised
   Eigen::Matrix<double, R, 1> weighted = Eigen::Matrix<double, R, 1>::Zero();
+  Eigen::Matrix<double, R, 1> u_weighted = Eigen::Matrix<double, R, 1>::Zero();
   for (int i = 0; i < count; ++i) {
-    double b = uniform ? 1.0 / count : beta_of(i);
-    if (normalise && !uniform) b /= beta_sum;
-    const double p = 1.0 / ops[i].latent_variance;
-    prior_precision += 1.0 / ops[i].prior_variance;
-    if (rule == FusionRule::BCM || rule == FusionRule::RBCM) {
-      precision += b * (p - 1.0 / ops[i].prior_variance);
-    } else {
-      precision += b * p;
-    }
-    weighted += (b * p) * ops[i].mean;
-    noise += b * ops[i].noise_variance;
-    wsum += b;
+    const ExpertOpinion<R>& o = ops[i];
+    const double b = entropy_weights
+                         ? std::fmax(0.5 * std::log(o.prior_variance / o.latent_variance), 0.0)
+                         : 1.0;
+    const double p = 1.0 / o.latent_variance;
+    const double inv_prior = 1.0 / o.prior_variance;
+    const double q = bcm ? p - inv_prior : p;  // this expert's precision contribution
+    beta_sum += b;
+    prior_precision += inv_prior;
+    precision += b * q;
+    weighted += (b * p) * o.mean;
+    noise += b * o.noise_variance;
+    u_precision += q;
+    u_weighted += p * o.mean;
+    u_noise += o.noise_variance;
   }
-  if (rule == FusionRule::BCM || rule == FusionRule::RBCM) precision += prior_precision / count;
+  if (rule == FusionRule::GPoE) {
+    if (beta_sum > 1e-300) {
+      // Normalised weights beta_i / sum beta (they sum to 1).
+      const double inv = 1.0 / beta_sum;
+      precision *= inv;
+      weighted *= inv;
+      noise *= inv;
+    } else {
+      // Far from every expert all betas vanish: gPoE then weights the experts equally.
+      const double inv = 1.0 / count;
+      precision = u_precision * inv;
+      weighted = u_weighted * inv;
+      noise = u_noise * inv;
+    }
+    beta_sum = 1.0;
+  }
+  if (bcm) precision += prior_precision / count;
   out.latent_variance = 1.0 / precision;
   out.mean = out.latent_variance * weighted;
-  out.noise_variance = wsum > 0.0 ? noise / wsum : ops[0].noise_variance;
+  out.noise_variance = beta_sum > 0.0 ? noise / beta_sum : ops[0].noise_variance;
   return out;
 }
 

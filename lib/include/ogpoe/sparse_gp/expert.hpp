@@ -50,9 +50,12 @@ class SparseGpExpert {
   Prediction predict(const Eigen::MatrixBase<DX>& x) const noexcept {
     Prediction out;
     if (has_posterior) {
+      // The cache layout the predictor keeps (GpPredictor): Z_s transposed. Off the RT path.
+      const Eigen::Matrix<double, M, D> Zt_scaled = Z_scaled.transpose();
       out = detail::predict_from_cache<D, M, R>(
           hyper.kernel.log_sf2, hyper.kernel.signal_variance(), hyper.noise_variance(),
-          inverse_lengthscale, Z_scaled, Z_scaled_sq, alpha, Cvar, x);
+          inverse_lengthscale.data(), Zt_scaled.data(), Z_scaled_sq.data(), alpha.data(),
+          Cvar.data(), x);
     } else {
       out.prior_variance = out.latent_variance = hyper.kernel.signal_variance();
       out.noise_variance = hyper.noise_variance();
