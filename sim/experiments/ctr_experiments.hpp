@@ -28,8 +28,8 @@ inline constexpr const char* kModelNames[kModels] = {"analytical", "learned", "h
 struct ModelFitOverrides {
   double lambda = -1;                     ///< DP-means radius (default: ExperimentOptions::lambda)
   double signal_variance_upper_mm2 = -1;  ///< default: ExperimentOptions's
-  double noise_variance_lower_mm2 = -1;   ///< the noise floor (library default 1e-6)
-  double noise_variance_upper_mm2 = -1;   ///< library default 1e1
+  double noise_variance_lower_mm2 = -1;   ///< the noise floor (default: ExperimentOptions)
+  double noise_variance_upper_mm2 = -1;   ///< default: ExperimentOptions
   double lengthscale_lower = -1;          ///< scaled input units (library default 1e-3)
   double lengthscale_upper = -1;          ///< scaled input units (the model caps it at 2 lambda)
   double log_prior_std = -1;              ///< weak log-hyperparameter priors (library: off)
@@ -59,6 +59,16 @@ struct ExperimentOptions {
   /// (1e2, for roughly standardised targets) binds for tip residuals of tens of mm about a
   /// constant mean; (31.6 mm)^2 = 1e3 mm^2 is the order of the tip's spread over the workspace.
   double signal_variance_upper_mm2 = 1e3;
+  /// Bounds of the experts' noise variance [mm^2 per axis] (library defaults 1e-6 and 10). The
+  /// measurement noise is the tracker's, known from its spec: 0.48 mm RMS in 3-D, i.e. sigma^2 =
+  /// 0.48^2 / 3 = 0.0768 mm^2 per axis (sim/ctr em_sensor.hpp, sim/devices ndi_tracker.hpp). The
+  /// floor keeps a model from trusting a sample more than the sensor allows; the cap (1.17x the
+  /// spec, the best of the swept caps) keeps it from explaining a changed load as noise: with the
+  /// library's bounds, one-sample updates after the obstacle's removal drove the hybrid expert's
+  /// sn2 from 0.09 to the 10 mm^2 bound, so the new measurements were all but ignored and the
+  /// loaded pass was un-learned slowly (docs/results/ctr.md, "Un-learning").
+  double noise_variance_lower_mm2 = 0.0768;
+  double noise_variance_upper_mm2 = 0.09;
   // --- runtime driver only (ctr_runtime.hpp) ---
   bool realtime = false;           ///< wall-clock 1 kHz threads (SCHED_FIFO when permitted)
   bool predict_every_tick = true;  ///< learned + hybrid prediction at the measured joints, 1 kHz

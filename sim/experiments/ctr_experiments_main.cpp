@@ -245,10 +245,11 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "OGPoE<D=6, M=25, R=3, K=64>, lambda %.2f, inputs (q - q0) / [%.4g m x3, %.4g rad x3], "
-      "learned prior mean %s, signal variance <= %.3g mm^2\n",
+      "learned prior mean %s, signal variance <= %.3g mm^2, noise variance in [%.4g, %.4g] "
+      "mm^2\n",
       o.lambda, o.beta_scale_m, o.alpha_scale_rad,
       o.learned_mean == LearnedMean::Constant ? "constant (paper)" : "linear least squares",
-      o.signal_variance_upper_mm2);
+      o.signal_variance_upper_mm2, o.noise_variance_lower_mm2, o.noise_variance_upper_mm2);
   print_overrides("learned", o.learned_fit);
   print_overrides("hybrid", o.hybrid_fit);
   if (direct) {

@@ -34,7 +34,7 @@ struct CosseratMean {
 
 /// The configuration of one GP model: the shared options, then that model's overrides.
 inline Model::Config model_config(const ExperimentOptions& o, const JointVector& offset,
-                                  const ModelFitOverrides& v) noexcept {
+                                  const ModelFitOverrides& v = {}) noexcept {
   Model::Config c;
   c.lambda = v.lambda > 0 ? v.lambda : o.lambda;
   c.input_offset = offset;
@@ -45,8 +45,10 @@ inline Model::Config model_config(const ExperimentOptions& o, const JointVector&
   c.fit.signal_variance_upper =
       v.signal_variance_upper_mm2 > 0 ? v.signal_variance_upper_mm2 : o.signal_variance_upper_mm2;
   c.fit.max_iterations = v.max_iterations >= 0 ? v.max_iterations : o.max_iterations;
-  if (v.noise_variance_lower_mm2 > 0) c.fit.noise_variance_lower = v.noise_variance_lower_mm2;
-  if (v.noise_variance_upper_mm2 > 0) c.fit.noise_variance_upper = v.noise_variance_upper_mm2;
+  c.fit.noise_variance_lower =
+      v.noise_variance_lower_mm2 > 0 ? v.noise_variance_lower_mm2 : o.noise_variance_lower_mm2;
+  c.fit.noise_variance_upper =
+      v.noise_variance_upper_mm2 > 0 ? v.noise_variance_upper_mm2 : o.noise_variance_upper_mm2;
   if (v.lengthscale_lower > 0) c.fit.lengthscale_lower = v.lengthscale_lower;
   if (v.lengthscale_upper > 0) c.fit.lengthscale_upper = v.lengthscale_upper;
   if (v.log_prior_std >= 0) c.fit.log_prior_std = v.log_prior_std;

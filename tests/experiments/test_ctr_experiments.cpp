@@ -2,10 +2,10 @@
 // short versions of both CTR experiments (ogpoe-ctr-experiments --direct --quick): 50 near-home
 // samples + a 200-point workspace trajectory twice, and a 90-point triangle twice with the obstacle
 // on the first pass. Bounds are the measured values of this configuration (docs/results/ctr.md)
-// with margin (measured, 20 iterations per update: free space pass 2 vs true learned 0.26, hybrid
-// 0.22, analytical 4.78 mm, K 5; triangle learned 1.11, hybrid 1.08 mm vs measured, recovery
-// after the removal 24 / 24 steps). The simulation is deterministic, so a change beyond them is a
-// behaviour change.
+// with margin (measured, 20 iterations per update, noise variance in [0.0768, 0.09] mm^2, lib/
+// dfa87ae: free space pass 2 vs true learned 0.26, hybrid 0.17, analytical 4.78 mm, K 5; triangle
+// learned 1.10, hybrid 1.10 mm vs measured, recovery after the removal 25 / 23 steps). The
+// simulation is deterministic, so a change beyond them is a behaviour change.
 #include <gtest/gtest.h>
 
 #include "ctr_experiments.hpp"
@@ -37,8 +37,8 @@ TEST(CtrExperiments, FreeSpaceLearnsBelowTheAnalyticalError) {
   // Second pass: both GP models have seen the path once.
   const ex::ErrorStats gp2 = ex::pass_stats(r, kLearned, 1, true);
   const ex::ErrorStats hy2 = ex::pass_stats(r, kHybrid, 1, true);
-  EXPECT_LT(gp2.mean, 0.8);
-  EXPECT_LT(hy2.mean, 0.6);
+  EXPECT_LT(gp2.mean, 0.55);
+  EXPECT_LT(hy2.mean, 0.4);
   EXPECT_LT(hy2.mean, ana.mean);
   // Learning helps: the second pass is better than the first for the learned model.
   EXPECT_LT(gp2.mean, ex::pass_stats(r, kLearned, 0, true).mean);
@@ -68,10 +68,10 @@ TEST(CtrExperiments, DynamicLoadContactAndUnlearning) {
             ex::pass_stats(r, kAnalytical, 1, true).max + 3.0);
   const ex::ErrorStats hy = ex::pass_stats(r, kHybrid, -1, false);
   const ex::ErrorStats gp = ex::pass_stats(r, kLearned, -1, false);
-  EXPECT_LT(hy.mean, 2.0);
-  EXPECT_LT(gp.mean, 2.0);
+  EXPECT_LT(hy.mean, 1.7);
+  EXPECT_LT(gp.mean, 1.7);
   EXPECT_LT(hy.mean, ex::pass_stats(r, kAnalytical, -1, false).mean);
-  // Un-learning: after the removal both GP models come back below 1.5 mm (measured 24 and 25
+  // Un-learning: after the removal both GP models come back below 1.5 mm (measured 25 and 23
   // steps).
   for (int m : {kLearned, kHybrid}) {
     const int rec = ex::recovery_steps(r, m, first_contact + n, 1.5);

@@ -2,10 +2,10 @@
 // RT loop, training worker, snapshot triple buffer, HalRobotIo over the simulated CiA 402 drives
 // and NDI tracker, lock-step simulated time. Bounds are this configuration's measured values
 // (docs/results/ctr.md) with margin; lock-step runs are deterministic, so a change beyond them is
-// a behaviour change. Measured (quick, lock-step, 20 iterations per update): free space analytical
-// 4.78, learned pass 2 vs true 0.27, hybrid pass 2 vs true 0.19, learned / hybrid all vs measured
-// 0.76 / 0.61 mm, K 5; triangle learned 1.17, hybrid 1.04 mm vs measured, recovery after the
-// removal 25 / 22 steps.
+// a behaviour change. Measured (quick, lock-step, 20 iterations per update, noise variance in
+// [0.0768, 0.09] mm^2, lib/ dfa87ae): free space analytical 4.78, learned pass 2 vs true 0.24,
+// hybrid pass 2 vs true 0.18, learned / hybrid all vs measured 0.73 / 0.56 mm, K 5; triangle
+// learned 1.10, hybrid 1.05 mm vs measured, recovery after the removal 25 / 24 steps.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,11 +70,11 @@ TEST(CtrRuntime, FreeSpaceThroughTheRuntimeLearnsBelowTheAnalyticalError) {
   EXPECT_LT(ana.mean, 5.3);
   const ex::ErrorStats gp2 = ex::pass_stats(r, kLearned, 1, true);
   const ex::ErrorStats hy2 = ex::pass_stats(r, kHybrid, 1, true);
-  EXPECT_LT(gp2.mean, 0.6);
-  EXPECT_LT(hy2.mean, 0.6);
+  EXPECT_LT(gp2.mean, 0.5);
+  EXPECT_LT(hy2.mean, 0.4);
   EXPECT_LT(gp2.mean, ex::pass_stats(r, kLearned, 0, true).mean);
-  EXPECT_LT(ex::pass_stats(r, kLearned, -1, false).mean, 1.2);
-  EXPECT_LT(ex::pass_stats(r, kHybrid, -1, false).mean, 1.0);
+  EXPECT_LT(ex::pass_stats(r, kLearned, -1, false).mean, 1.1);
+  EXPECT_LT(ex::pass_stats(r, kHybrid, -1, false).mean, 0.85);
   const int k = r.steps.back().experts_learned;
   EXPECT_GE(k, 2);
   EXPECT_LE(k, 12);
@@ -96,8 +96,8 @@ TEST(CtrRuntime, DynamicLoadThroughTheRuntimeContactAndUnlearning) {
             ex::pass_stats(r, kAnalytical, 1, true).max + 3.0);
   const ex::ErrorStats hy = ex::pass_stats(r, kHybrid, -1, false);
   const ex::ErrorStats gp = ex::pass_stats(r, kLearned, -1, false);
-  EXPECT_LT(hy.mean, 2.0);
-  EXPECT_LT(gp.mean, 2.0);
+  EXPECT_LT(hy.mean, 1.7);
+  EXPECT_LT(gp.mean, 1.7);
   EXPECT_LT(hy.mean, ex::pass_stats(r, kAnalytical, -1, false).mean);
   for (int m : {kLearned, kHybrid}) {
     const int rec = ex::recovery_steps(r, m, first_contact + n, 1.5);
