@@ -4,7 +4,7 @@
 //   last-level cache), and with a noisy neighbour process streaming through memory;
 //   one bound + gradient evaluation (online branch), the L-BFGS-B optimiser's own work between
 //   evaluations (one iteration minus its objective calls), one full expert update
-//   (D=21, M=50, N=100, default caps: 40 iterations, 80 evaluations); and a control: a pure
+//   (D=21, M=50, N=100, default caps: 30 iterations, 60 evaluations); and a control: a pure
 //   register-only spin of the predict's duration, timed the same way (the platform's own tail).
 // Every buffer is allocated during initialisation; the whole measurement phase runs inside one
 // AllocationScope and the harness fails if it saw a heap call. The figures are observed maxima on
@@ -43,7 +43,7 @@ struct Options {
   long calls = 1000000;       // predict calls per shape and condition
   long flushed_calls = -1;    // flushed condition (each call walks the buffer); -1: calls
   long bound_calls = 20000;   // bound + gradient evaluations
-  long optimiser_runs = 200;  // L-BFGS-B runs (each up to 40 iterations)
+  long optimiser_runs = 200;  // L-BFGS-B runs (each up to 30 iterations)
   long updates = 1000;        // full expert updates
   int fixture_iterations = 20;
   std::size_t flush_bytes = std::size_t{64} << 20;  // > the LLC of the machines we target
@@ -399,7 +399,7 @@ int main(int argc, char** argv) {
   objective.scale = 1.0 / static_cast<double>(kBatch * kSarcosR);
   objective.hook = objective_hook;
   objective.context = &timer;
-  ogpoe::ExpertFitOptions fit;  // the defaults: 40 iterations, 80 evaluations
+  ogpoe::ExpertFitOptions fit;  // the defaults: 30 iterations, 60 evaluations
   fit.lengthscale_upper = 2.0;  // 2 lambda, as the model sets it
 
   // The control spin lasts as long as the warm D = 21 predict (medians of short calibration runs).

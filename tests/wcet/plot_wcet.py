@@ -45,6 +45,12 @@ def main():
             data = load(src, f"predict_{shape}_{cond}")
             if data is not None and data.size:
                 hist(ax, data, f"{cond} n={data.size}", 1e3, "us")
+        if shape == "sarcos":
+            # The platform's own tail: a register-only spin of the warm predict's median duration.
+            for cond in ("warm", "flushed"):
+                data = load(src, f"control_spin_{cond}")
+                if data is not None and data.size:
+                    hist(ax, data, f"control spin, {cond} n={data.size}", 1e3, "us")
         ax.set_title(title)
         ax.set_xlabel("latency per call [us]")
         ax.set_ylabel("calls")

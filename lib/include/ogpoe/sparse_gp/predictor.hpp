@@ -44,9 +44,9 @@ GpPrediction<R> predict_from_cache(double log_sf2, double sf2, double sn2,
   e = e.max(kKernelLogFloor).exp();
   k = e.template head<M>().matrix();
   out.mean.noalias() = Eigen::Map<const Eigen::Matrix<double, M, R>>(alpha).transpose() * k;
-  Eigen::Matrix<double, M, 1> Ck;
-  gemv_registers<M, M>(Cvar, k.data(), Ck.data());
-  const double reduction = k.dot(Ck);
+  // Cvar k goes into e's storage (no longer needed): the RT stack frame stays small.
+  gemv_registers<M, M>(Cvar, k.data(), e.data());
+  const double reduction = k.dot(e.template head<M>().matrix());
   // Far from the data V(x) -> sf2; round-off must not make it non-positive.
   out.latent_variance = std::fmax(sf2 - reduction, 1e-12 * sf2);
   return out;

@@ -71,8 +71,8 @@ struct ExpertFitOptions {
   bool keep_initial_inducing = false;
   bool freeze_hyperparameters = false;
   double jitter_relative = 1e-6;  ///< diagonal jitter on K_uu, relative to sf2
-  int max_iterations = 40;        ///< L-BFGS-B iteration cap of one update (docs/math.md 6)
-  int max_evaluations = 80;
+  int max_iterations = 30;        ///< L-BFGS-B iteration cap of one update (docs/math.md 6)
+  int max_evaluations = 60;
   double factr = 1e7;
   double pgtol = 1e-5;
 };
