@@ -37,6 +37,7 @@ struct ModelFitOverrides {
   long shared_hyper_after_samples = -1;   ///< OgpoeConfig's schedule (library: 0, off)
   int frozen_max_iterations = -1;         ///< OgpoeConfig's (library: 0)
   int fusion_nearest = -1;                ///< OgpoeConfig's (library: 0, all experts)
+  double forgetting = -1;                 ///< per sample, (0, 1]; default: ExperimentOptions
 };
 
 struct ExperimentOptions {
@@ -69,11 +70,16 @@ struct ExperimentOptions {
   /// loaded pass was un-learned slowly (docs/results/ctr.md, "Un-learning").
   double noise_variance_lower_mm2 = 0.0768;
   double noise_variance_upper_mm2 = 0.09;
+  /// Exponential forgetting per sample (ExpertFitOptions::forgetting; library default 1 = off):
+  /// 0.98 gives each expert a memory of ~50 samples, so the loaded pass is un-learned within a
+  /// few dozen steps of the obstacle's removal; measured over tracker-noise seeds in
+  /// docs/results/ctr.md ("A forgetting mechanism"). forgetting=1 (--gp) is the paper's method.
+  double forgetting = 0.98;
   // --- runtime driver only (ctr_runtime.hpp) ---
   bool realtime = false;           ///< wall-clock 1 kHz threads (SCHED_FIFO when permitted)
   bool predict_every_tick = true;  ///< learned + hybrid prediction at the measured joints, 1 kHz
   double settle_ms = 20.0;         ///< hold after reaching a point before its measurement counts
-  /// L-BFGS-B iterations per update (ExpertFitOptions; library default 60). A 1-sample update
+  /// L-BFGS-B iterations per update (ExpertFitOptions; library default 30). A 1-sample update
   /// starts from the previous optimum; 20 keeps it within the 3 ms target (docs/results/ctr.md
   /// compares 10-60).
   int max_iterations = 20;

@@ -51,6 +51,8 @@ bool parse_override(const char* kv, ModelFitOverrides& v) {
     v.frozen_max_iterations = static_cast<int>(x);
   } else if (key == "nearest") {
     v.fusion_nearest = static_cast<int>(x);
+  } else if (key == "forgetting") {
+    v.forgetting = x;
   } else {
     return false;
   }
@@ -77,6 +79,7 @@ void print_overrides(const char* name, const ModelFitOverrides& v) {
       v.shared_hyper_after_samples >= 0);
   add("frozen-iterations", v.frozen_max_iterations, v.frozen_max_iterations >= 0);
   add("nearest", v.fusion_nearest, v.fusion_nearest >= 0);
+  add("forgetting", v.forgetting, v.forgetting > 0);
   std::printf("%s model settings:%s\n", name, s.empty() ? " shared" : s.c_str());
 }
 
@@ -224,7 +227,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "bad model setting %s (KEY=VALUE, KEY one of lambda sf2-upper "
                      "sn2-lower sn2-upper ell-lower ell-upper prior-std iterations shared-after "
-                     "frozen-iterations nearest)\n",
+                     "frozen-iterations nearest forgetting)\n",
                      kv);
         return 2;
       }
@@ -246,10 +249,11 @@ int main(int argc, char** argv) {
   std::printf(
       "OGPoE<D=6, M=25, R=3, K=64>, lambda %.2f, inputs (q - q0) / [%.4g m x3, %.4g rad x3], "
       "learned prior mean %s, signal variance <= %.3g mm^2, noise variance in [%.4g, %.4g] "
-      "mm^2\n",
+      "mm^2, forgetting %.3g per sample\n",
       o.lambda, o.beta_scale_m, o.alpha_scale_rad,
       o.learned_mean == LearnedMean::Constant ? "constant (paper)" : "linear least squares",
-      o.signal_variance_upper_mm2, o.noise_variance_lower_mm2, o.noise_variance_upper_mm2);
+      o.signal_variance_upper_mm2, o.noise_variance_lower_mm2, o.noise_variance_upper_mm2,
+      o.forgetting);
   print_overrides("learned", o.learned_fit);
   print_overrides("hybrid", o.hybrid_fit);
   if (direct) {

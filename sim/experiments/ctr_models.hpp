@@ -56,6 +56,7 @@ inline Model::Config model_config(const ExperimentOptions& o, const JointVector&
     c.shared_hyper_after_samples = v.shared_hyper_after_samples;
   if (v.frozen_max_iterations >= 0) c.frozen_max_iterations = v.frozen_max_iterations;
   if (v.fusion_nearest >= 0) c.fusion_nearest = v.fusion_nearest;
+  c.fit.forgetting = v.forgetting > 0 ? v.forgetting : o.forgetting;
   return c;
 }
 

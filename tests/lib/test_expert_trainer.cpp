@@ -218,6 +218,63 @@ bool same_state(const E& a, const E& b) {
          a.hyper.kernel.log_ell == b.hyper.kernel.log_ell && a.samples_seen == b.samples_seen;
 }
 
+// Forgetting (ExpertFitOptions::forgetting): after the map changes (a step of +1 in y, like a
+// load), an expert with forgetting follows the new map; without it the old data keep pulling the
+// posterior back (its pseudo-likelihood never weakens).
+TEST(ExpertTrainer, ForgettingFollowsAChangedMap) {
+  static Trainer trainer;
+  auto run = [&](double forgetting) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    Expert e;
+    e.hyper.kernel.log_ell(0) = std::log(0.5);
+    e.hyper.log_sn2 = std::log(0.01);
+    ogpoe::ExpertFitOptions o;
+    o.lengthscale_upper = 2.0;
+    o.forgetting = forgetting;
+    double X[kBatch], Y[kBatch];
+    for (int b = 0; b < 20; ++b) {
+      const double shift = b < 10 ? 0.0 : 1.0;
+      for (int i = 0; i < kBatch; ++i) {
+        X[i] = u(rng);
+        Y[i] = std::sin(3.0 * X[i]) + shift + noise(rng);
+      }
+      EXPECT_EQ(trainer.update(e, X, Y, kBatch, o), ogpoe::Status::Ok) << b;
+    }
+    double se = 0.0;
+    for (int i = 0; i < 41; ++i) {
+      Eigen::Matrix<double, 1, 1> x;
+      x(0) = -0.9 + 0.045 * i;
+      const double err = e.predict(x).mean(0) - (std::sin(3.0 * x(0)) + 1.0);
+      se += err * err;
+    }
+    return std::sqrt(se / 41);
+  };
+  const double none = run(1.0), forgetting = run(0.9);
+  EXPECT_GT(none, 0.2);  // the unforgetting expert is still pulled towards the old map
+  EXPECT_LT(forgetting, 0.1);
+  EXPECT_LT(forgetting, 0.3 * none);
+}
+
+TEST(ExpertTrainer, ForgettingOutsideZeroOneIsRejectedAndChangesNothing) {
+  static Trainer trainer;
+  Expert e;
+  double X[kBatch], Y[kBatch];
+  for (int i = 0; i < kBatch; ++i) {
+    X[i] = -1.0 + 0.1 * i;
+    Y[i] = std::sin(X[i]);
+  }
+  ASSERT_EQ(trainer.update(e, X, Y, kBatch, toy_options()), ogpoe::Status::Ok);
+  const Expert before = e;
+  for (double bad : {0.0, -0.5, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    ogpoe::ExpertFitOptions o = toy_options();
+    o.forgetting = bad;
+    EXPECT_EQ(trainer.update(e, X, Y, kBatch, o), ogpoe::Status::InvalidArgument) << bad;
+    EXPECT_TRUE(same_state(e, before)) << bad;
+  }
+}
+
 TEST(ExpertTrainer, BadBatchLeavesTheExpertUntouched) {
   static Trainer trainer;
   const ogpoe::toy::SincStream s(1);

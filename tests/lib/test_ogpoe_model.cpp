@@ -341,6 +341,14 @@ TEST(OgpoeModel, FusionOverTheNearestExpertsMatchesFusingThemByHand) {
   static ToyModel fresh;
   fresh = ToyModel{};
   EXPECT_EQ(fresh.configure(bad), Status::InvalidArgument);
+  for (double forgetting : {0.0, 1.01, std::nan("")}) {
+    auto c = toy_config();
+    c.fit.forgetting = forgetting;
+    EXPECT_EQ(fresh.configure(c), Status::InvalidArgument) << forgetting;
+  }
+  auto ok = toy_config();
+  ok.fit.forgetting = 0.98;
+  EXPECT_EQ(fresh.configure(ok), Status::Ok);
 }
 
 TEST(OgpoeModel, SharedHyperparametersFreezeAfterTheWarmUp) {

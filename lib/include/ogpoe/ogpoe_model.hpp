@@ -120,6 +120,7 @@ class OgpoeModel {
     if (!(c.lambda > 0.0) || !std::isfinite(c.lambda)) return Status::InvalidArgument;
     if (c.fusion_nearest < 0 || c.shared_hyper_after_samples < 0 || c.frozen_max_iterations < 0)
       return Status::InvalidArgument;
+    if (!(c.fit.forgetting > 0.0 && c.fit.forgetting <= 1.0)) return Status::InvalidArgument;
     for (int d = 0; d < D; ++d)
       if (!(c.input_scale(d) > 0.0) || !std::isfinite(c.input_offset(d)))
         return Status::InvalidArgument;
@@ -215,7 +216,9 @@ class OgpoeModel {
 
   // --- Serialisation: versioned header, POD payload, CRC-32 trailer (docs/model.md).
   static constexpr std::uint32_t kMagic = 0x4550474fu;  // "OGPE"
-  static constexpr std::uint32_t kVersion = 2;          ///< 2: shared-hyperparameter schedule state
+  /// 2: shared-hyperparameter schedule state; 3: ExpertFitOptions::forgetting (the fit options
+  /// are stored as bytes, so their size changed: a version-2 blob is rejected as CorruptData).
+  static constexpr std::uint32_t kVersion = 3;
 
   std::size_t serialized_size() const noexcept {
     Writer w{nullptr, 0, 0};

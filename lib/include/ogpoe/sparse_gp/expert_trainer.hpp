@@ -34,11 +34,14 @@ class ExpertTrainer {
     ExpertUpdateReport local;
     ExpertUpdateReport& rep = report != nullptr ? *report : local;
     rep = ExpertUpdateReport{};
+    if (!(options.forgetting > 0.0 && options.forgetting <= 1.0)) return Status::InvalidArgument;
     Status st = bound_.set_batch(X, Y, n);
     if (st != Status::Ok) return st;
     bound_.subtract_mean(expert.mean_function);
     if (expert.has_posterior) {
       bound_.set_old_posterior(expert.Z, expert.P, expert.H, expert.const_term);
+      if (options.forgetting < 1.0)
+        bound_.temper_old_posterior(std::pow(options.forgetting, static_cast<double>(n)));
     } else {
       bound_.clear_old_posterior();
     }

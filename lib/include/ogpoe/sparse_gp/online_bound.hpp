@@ -80,6 +80,14 @@ class OnlineBound {
     const_a_ = c;
     has_old_ = true;
   }
+  /// Raises the old data's Gaussian pseudo-likelihood q_old(a) / p_old(a) to the power g in
+  /// (0, 1] (forgetting, docs/math.md 6): its natural parameters P_a, H_a and its constant scale
+  /// by g. P_a stays positive semi-definite, so every factorisation of the bound stays valid.
+  void temper_old_posterior(double g) noexcept {
+    Pa_ *= g;
+    Ha_ *= g;
+    const_a_ *= g;
+  }
   void clear_old_posterior() noexcept { has_old_ = false; }
   bool has_old_posterior() const noexcept { return has_old_; }
 

@@ -75,6 +75,10 @@ struct ExpertFitOptions {
   int max_evaluations = 60;
   double factr = 1e7;
   double pgtol = 1e-5;
+  /// Exponential forgetting in (0, 1] per sample (1 = off, the paper's method): before an update
+  /// of n samples the old data's pseudo-likelihood is raised to forgetting^n, so the expert's
+  /// memory is ~1 / (1 - forgetting) samples (docs/math.md 6). For robots whose map changes.
+  double forgetting = 1.0;
 };
 
 /// What an update did (for logs, the stream tool and tests).
