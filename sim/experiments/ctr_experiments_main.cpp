@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <type_traits>
 
 #include "ctr_experiments.hpp"
 #include "ctr_runtime.hpp"
@@ -21,7 +22,25 @@ using namespace ogpoe::ctr::experiments;
 
 namespace {
 
-// --learned / --hybrid / --gp KEY=VALUE: one model's fit settings (ModelFitOverrides).
+// --learned / --hybrid / --gp KEY=VALUE: one model's fit settings (ModelFitOverrides). Every KEY
+// is listed once, here: the parser, the printout and the usage text iterate over it. f gets the
+// key, the field and whether it is set (unset: NaN / negative, ModelFitOverrides).
+template <class V, class F>
+void for_each_setting(V& v, F&& f) {
+  f("lambda", v.lambda, v.lambda > 0);
+  f("sf2-upper", v.signal_variance_upper_mm2, v.signal_variance_upper_mm2 > 0);
+  f("sn2-lower", v.noise_variance_lower_mm2, v.noise_variance_lower_mm2 > 0);
+  f("sn2-upper", v.noise_variance_upper_mm2, v.noise_variance_upper_mm2 > 0);
+  f("ell-lower", v.lengthscale_lower, v.lengthscale_lower > 0);
+  f("ell-upper", v.lengthscale_upper, v.lengthscale_upper > 0);
+  f("prior-std", v.log_prior_std, v.log_prior_std >= 0);
+  f("iterations", v.max_iterations, v.max_iterations >= 0);
+  f("shared-after", v.shared_hyper_after_samples, v.shared_hyper_after_samples >= 0);
+  f("frozen-iterations", v.frozen_max_iterations, v.frozen_max_iterations >= 0);
+  f("nearest", v.fusion_nearest, v.fusion_nearest >= 0);
+  f("forgetting", v.forgetting, v.forgetting > 0);
+}
+
 bool parse_override(const char* kv, ModelFitOverrides& v) {
   const char* eq = std::strchr(kv, '=');
   if (eq == nullptr) return false;
@@ -29,57 +48,33 @@ bool parse_override(const char* kv, ModelFitOverrides& v) {
   char* end = nullptr;
   const double x = std::strtod(eq + 1, &end);
   if (end == eq + 1 || *end != '\0') return false;
-  if (key == "lambda") {
-    v.lambda = x;
-  } else if (key == "sf2-upper") {
-    v.signal_variance_upper_mm2 = x;
-  } else if (key == "sn2-lower") {
-    v.noise_variance_lower_mm2 = x;
-  } else if (key == "sn2-upper") {
-    v.noise_variance_upper_mm2 = x;
-  } else if (key == "ell-lower") {
-    v.lengthscale_lower = x;
-  } else if (key == "ell-upper") {
-    v.lengthscale_upper = x;
-  } else if (key == "prior-std") {
-    v.log_prior_std = x;
-  } else if (key == "iterations") {
-    v.max_iterations = static_cast<int>(x);
-  } else if (key == "shared-after") {
-    v.shared_hyper_after_samples = static_cast<long>(x);
-  } else if (key == "frozen-iterations") {
-    v.frozen_max_iterations = static_cast<int>(x);
-  } else if (key == "nearest") {
-    v.fusion_nearest = static_cast<int>(x);
-  } else if (key == "forgetting") {
-    v.forgetting = x;
-  } else {
-    return false;
-  }
-  return true;
+  bool found = false;
+  for_each_setting(v, [&](const char* k, auto& field, bool) {
+    if (key != k) return;
+    field = static_cast<std::decay_t<decltype(field)>>(x);
+    found = true;
+  });
+  return found;
+}
+
+std::string setting_keys() {
+  std::string keys;
+  ModelFitOverrides none;
+  for_each_setting(none, [&](const char* k, auto&, bool) {
+    if (!keys.empty()) keys += ' ';
+    keys += k;
+  });
+  return keys;
 }
 
 void print_overrides(const char* name, const ModelFitOverrides& v) {
   std::string s;
   char buf[64];
-  auto add = [&](const char* key, double x, bool set) {
+  for_each_setting(v, [&](const char* key, const auto& x, bool set) {
     if (!set) return;
-    std::snprintf(buf, sizeof buf, " %s=%g", key, x);
+    std::snprintf(buf, sizeof buf, " %s=%g", key, static_cast<double>(x));
     s += buf;
-  };
-  add("lambda", v.lambda, v.lambda > 0);
-  add("sf2-upper", v.signal_variance_upper_mm2, v.signal_variance_upper_mm2 > 0);
-  add("sn2-lower", v.noise_variance_lower_mm2, v.noise_variance_lower_mm2 > 0);
-  add("sn2-upper", v.noise_variance_upper_mm2, v.noise_variance_upper_mm2 > 0);
-  add("ell-lower", v.lengthscale_lower, v.lengthscale_lower > 0);
-  add("ell-upper", v.lengthscale_upper, v.lengthscale_upper > 0);
-  add("prior-std", v.log_prior_std, v.log_prior_std >= 0);
-  add("iterations", v.max_iterations, v.max_iterations >= 0);
-  add("shared-after", static_cast<double>(v.shared_hyper_after_samples),
-      v.shared_hyper_after_samples >= 0);
-  add("frozen-iterations", v.frozen_max_iterations, v.frozen_max_iterations >= 0);
-  add("nearest", v.fusion_nearest, v.fusion_nearest >= 0);
-  add("forgetting", v.forgetting, v.forgetting > 0);
+  });
   std::printf("%s model settings:%s\n", name, s.empty() ? " shared" : s.c_str());
 }
 
@@ -224,11 +219,8 @@ int main(int argc, char** argv) {
       const char* kv = argv[++i];
       if ((learned && !parse_override(kv, o.learned_fit)) ||
           (hybrid && !parse_override(kv, o.hybrid_fit))) {
-        std::fprintf(stderr,
-                     "bad model setting %s (KEY=VALUE, KEY one of lambda sf2-upper "
-                     "sn2-lower sn2-upper ell-lower ell-upper prior-std iterations shared-after "
-                     "frozen-iterations nearest forgetting)\n",
-                     kv);
+        std::fprintf(stderr, "bad model setting %s (KEY=VALUE, KEY one of %s)\n", kv,
+                     setting_keys().c_str());
         return 2;
       }
     } else {

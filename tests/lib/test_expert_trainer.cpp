@@ -154,11 +154,10 @@ TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
   }
 }
 
-// The snapshot predictor (cached sf2, sn2) gives the expert's own prediction.
-TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
+// One expert (M = 15) after one update on 100 samples of the sinc toy (seed 9).
+bool train_sinc_expert(ogpoe::SparseGpExpert<1, 15, 1>& e) {
   static ogpoe::ExpertTrainer<1, 15, 1, 100> trainer;
   const ogpoe::toy::SincStream s(9);
-  ogpoe::SparseGpExpert<1, 15, 1> e;
   e.hyper.kernel.log_ell(0) = std::log(0.5);
   e.hyper.log_sn2 = std::log(0.1);
   double X[100], Y[100];
@@ -166,7 +165,13 @@ TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
     X[i] = s.x[static_cast<std::size_t>(5 * i)] / 2.3;
     Y[i] = s.y[static_cast<std::size_t>(5 * i)];
   }
-  ASSERT_EQ(trainer.update(e, X, Y, 100, toy_options()), ogpoe::Status::Ok);
+  return trainer.update(e, X, Y, 100, toy_options()) == ogpoe::Status::Ok;
+}
+
+// The snapshot predictor (cached sf2, sn2) gives the expert's own prediction.
+TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
+  ogpoe::SparseGpExpert<1, 15, 1> e;
+  ASSERT_TRUE(train_sinc_expert(e));
   ogpoe::GpPredictor<1, 15, 1> p;
   p.load(e);
   for (int i = 0; i < 40; ++i) {
@@ -185,17 +190,8 @@ TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
 // Far from every inducing point the prediction is the prior (mean 0, V = sf2) to rounding, and
 // no intermediate is subnormal (the kernel floor): a far query costs what a near one does.
 TEST(ExpertTrainer, FarQueryPredictsThePriorWithoutSubnormals) {
-  static ogpoe::ExpertTrainer<1, 15, 1, 100> trainer;
-  const ogpoe::toy::SincStream s(9);
   ogpoe::SparseGpExpert<1, 15, 1> e;
-  e.hyper.kernel.log_ell(0) = std::log(0.5);
-  e.hyper.log_sn2 = std::log(0.1);
-  double X[100], Y[100];
-  for (int i = 0; i < 100; ++i) {
-    X[i] = s.x[static_cast<std::size_t>(5 * i)] / 2.3;
-    Y[i] = s.y[static_cast<std::size_t>(5 * i)];
-  }
-  ASSERT_EQ(trainer.update(e, X, Y, 100, toy_options()), ogpoe::Status::Ok);
+  ASSERT_TRUE(train_sinc_expert(e));
   ogpoe::GpPredictor<1, 15, 1> p;
   p.load(e);
   for (double far : {40.0, 1e3, -1e6}) {

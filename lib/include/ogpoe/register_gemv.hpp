@@ -3,8 +3,10 @@
 // Cvar k (M x M) (docs/wcet.md 1.1). Eigen's general matrix-vector kernel re-loads and re-stores
 // its partial result for every few columns; at M <= ~60 the whole result fits in the vector
 // register file (M = 50: 13 four-wide accumulators), so each column costs one broadcast and
-// ceil(Rows / 4) multiply-adds with a memory operand. Measured on the project machine
-// (2026-12-15): 50 x 50 in 155 ns instead of 228 ns, 50 x 21 in 74 ns instead of 103 ns.
+// ceil(Rows / 4) multiply-adds with a memory operand. Measured on the project machine with a
+// standalone microbenchmark (2026-12-15, -O3 -march=x86-64-v3, 16 matrices in turn): 50 x 50 in
+// 155 ns instead of 228 ns, 50 x 21 in 74 ns instead of 103 ns; in the WCET harness predict went
+// from 0.55 to 0.48 us per expert (docs/wcet.md 2.3).
 //
 // GCC/Clang vector extensions, not intrinsics: the same code builds for SSE2, AVX2, NEON and a
 // scalar Cortex-M7 (where the compiler splits the vectors). Other compilers get Eigen's product.

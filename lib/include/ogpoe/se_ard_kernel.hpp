@@ -12,11 +12,11 @@ namespace ogpoe {
 
 /// Kernel exponents log sf2 - r^2/2 are floored here before exp. Far from the data they would
 /// otherwise reach exp(-708) and below: subnormal kernel values, and every multiply-add on a
-/// subnormal operand costs x86 cores a microcode assist (measured on the project machine:
-/// predict 0.57 -> 0.88 us per expert once the query is far from an expert's inducing points) —
-/// a data-dependent slowdown that a WCET figure must not have. exp(-200) = 1.4e-87 is absolute:
-/// it is below the rounding of any sum it enters next to sf2 >= 1e-30, and products of two such
-/// values (1.9e-174) stay normal.
+/// subnormal operand costs x86 cores a microcode assist (docs/wcet.md 1.1: predict 0.57 -> 0.88 us
+/// per expert once the query is far from an expert's inducing points) — a data-dependent slowdown
+/// that a WCET figure must not have. exp(-200) = 1.4e-87 is absolute: far below the rounding of
+/// any sum it enters next to a signal variance within the fit bounds (>= 1e-2 by default), and
+/// products of two such values (1.9e-174) stay normal.
 inline constexpr double kKernelLogFloor = -200.0;
 
 template <int D>
