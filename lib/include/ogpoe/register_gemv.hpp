@@ -8,8 +8,9 @@
 // 155 ns instead of 228 ns, 50 x 21 in 74 ns instead of 103 ns; in the WCET harness predict went
 // from 0.55 to 0.48 us per expert (docs/wcet.md 2.3).
 //
-// GCC/Clang vector extensions, not intrinsics: the same code builds for SSE2, AVX2, NEON and a
-// scalar Cortex-M7 (where the compiler splits the vectors). Other compilers get Eigen's product.
+// GCC/Clang vector extensions, not intrinsics: the same code builds for SSE2, AVX2 and NEON, at
+// the target's register width (kGemvLanes). A scalar target (Cortex-M7) and other compilers get
+// Eigen's product.
 // The order of the additions is fixed (column by column), so the result is deterministic; it may
 // differ from Eigen's product by rounding only.
 #pragma once
@@ -19,39 +20,58 @@
 
 namespace ogpoe {
 
+/// Doubles per vector register of the target: the accumulators are vectors of this width. A
+/// vector wider than the target's registers is split by the compiler, and on targets without a
+/// native mode of that width (aarch64: 128-bit NEON) GCC keeps arrays of such vectors in stack
+/// memory, which both spills and bloats the RT stack frame (measured: predict_from_cache 2,944 B
+/// on aarch64 with 4-wide vectors; docs/wcet.md "Stack").
+#if defined(__AVX__)
+inline constexpr int kGemvLanes = 4;
+#elif defined(__SSE2__) || defined(__aarch64__)
+inline constexpr int kGemvLanes = 2;
+#else
+inline constexpr int kGemvLanes = 1;  // no double-precision vector unit (e.g. Cortex-M7)
+#endif
+
 template <int Rows, int Cols>
 inline void gemv_registers(const double* A, const double* x, double* y) noexcept {
   static_assert(Rows >= 1 && Cols >= 1, "sizes must be positive");
-#if defined(__GNUC__) || defined(__clang__)
-  using Vec4 = double __attribute__((vector_size(32)));
-  constexpr int kFull = Rows / 4;
-  constexpr int kTail = Rows - 4 * kFull;
-  constexpr int kVectors = kFull + (kTail > 0 ? 1 : 0);
-  Vec4 acc[kVectors];
-  for (int p = 0; p < kVectors; ++p) acc[p] = Vec4{0.0, 0.0, 0.0, 0.0};
-  for (int j = 0; j < Cols; ++j) {
-    const Vec4 b = Vec4{x[j], x[j], x[j], x[j]};
-    const double* col = A + j * Rows;
+#if (defined(__GNUC__) || defined(__clang__))
+  if constexpr (kGemvLanes > 1) {
+    constexpr int L = kGemvLanes;
+    using Vec = double __attribute__((vector_size(8 * L)));
+    constexpr int kFull = Rows / L;
+    constexpr int kTail = Rows - L * kFull;
+    constexpr int kVectors = kFull + (kTail > 0 ? 1 : 0);
+    Vec acc[kVectors];
+    for (int p = 0; p < kVectors; ++p) acc[p] = Vec{};
+    for (int j = 0; j < Cols; ++j) {
+      Vec b;
+      for (int r = 0; r < L; ++r) b[r] = x[j];  // broadcast
+      const double* col = A + j * Rows;
 #pragma GCC unroll 64
-    for (int p = 0; p < kFull; ++p) {
-      Vec4 a;
-      std::memcpy(&a, col + 4 * p, sizeof a);  // an unaligned vector load
-      acc[p] += a * b;
+      for (int p = 0; p < kFull; ++p) {
+        Vec a;
+        std::memcpy(&a, col + L * p, sizeof a);  // an unaligned vector load
+        acc[p] += a * b;
+      }
+      if constexpr (kTail > 0) {
+        Vec a = Vec{};
+        for (int r = 0; r < kTail; ++r) a[r] = col[L * kFull + r];
+        acc[kFull] += a * b;
+      }
     }
-    if constexpr (kTail > 0) {
-      Vec4 a = Vec4{0.0, 0.0, 0.0, 0.0};
-      for (int r = 0; r < kTail; ++r) a[r] = col[4 * kFull + r];
-      acc[kFull] += a * b;
-    }
+    for (int p = 0; p < kFull; ++p) std::memcpy(y + L * p, &acc[p], sizeof acc[p]);
+    if constexpr (kTail > 0)
+      for (int r = 0; r < kTail; ++r) y[L * kFull + r] = acc[kFull][r];
+    return;
   }
-  for (int p = 0; p < kFull; ++p) std::memcpy(y + 4 * p, &acc[p], sizeof acc[p]);
-  if constexpr (kTail > 0)
-    for (int r = 0; r < kTail; ++r) y[4 * kFull + r] = acc[kFull][r];
-#else
+#endif
+  // No vector unit (or another compiler): Eigen's product, which the compiler schedules for
+  // the target's scalar FPU.
   Eigen::Map<Eigen::Matrix<double, Rows, 1> >{y}.noalias() =
       Eigen::Map<const Eigen::Matrix<double, Rows, Cols> >{A} *
       Eigen::Map<const Eigen::Matrix<double, Cols, 1> >{x};
-#endif
 }
 
 }  // namespace ogpoe
