@@ -1,8 +1,9 @@
 #!/bin/sh
 # The SARCOS benchmark in one command (issue 6, docs/results/sarcos.md): builds ogpoe-sarcos,
 # runs the paper's protocol, the shared-theta variant, the baselines, all 7 joints and the Fig. 3
-# sweeps on every data set found, and writes the plots to docs/results/. About 30 min of one core
-# on the 2-core machine (the paper variant's sweeps are most of it).
+# sweeps on every data set found, and writes the plots to docs/results/. About 5 min of one core
+# on the 2-core machine at the 30-iteration update cap (2026-12-15: the Fig. 4 variants 66 s, the
+# sweeps 196 s; the paper variant's sweeps are most of it), plus the build.
 #   scripts/sarcos.sh [--data-dir DIR] [extra ogpoe-sarcos options]
 # DIR defaults to $OGPOE_DATA_DIR, else /work/shared/data. Build dir: $OGPOE_SARCOS_BUILD
 # (default build/sarcos). The GPML set needs sarcos_inv_train.csv.gz: convert the official
