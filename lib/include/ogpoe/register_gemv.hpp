@@ -23,8 +23,8 @@ namespace ogpoe {
 /// Doubles per vector register of the target: the accumulators are vectors of this width. A
 /// vector wider than the target's registers is split by the compiler, and on targets without a
 /// native mode of that width (aarch64: 128-bit NEON) GCC keeps arrays of such vectors in stack
-/// memory, which both spills and bloats the RT stack frame (measured: predict_from_cache 2,944 B
-/// on aarch64 with 4-wide vectors; docs/wcet.md "Stack").
+/// memory, which bloats the RT stack frame (measured with -fstack-usage: predict_from_cache
+/// 2,944 B on aarch64 with 4-wide vectors, 1,552 B with 2-wide; docs/wcet.md, aarch64).
 #if defined(__AVX__)
 inline constexpr int kGemvLanes = 4;
 #elif defined(__SSE2__) || defined(__aarch64__)
@@ -36,7 +36,7 @@ inline constexpr int kGemvLanes = 1;  // no double-precision vector unit (e.g. C
 template <int Rows, int Cols>
 inline void gemv_registers(const double* A, const double* x, double* y) noexcept {
   static_assert(Rows >= 1 && Cols >= 1, "sizes must be positive");
-#if (defined(__GNUC__) || defined(__clang__))
+#if defined(__GNUC__) || defined(__clang__)
   if constexpr (kGemvLanes > 1) {
     constexpr int L = kGemvLanes;
     using Vec = double __attribute__((vector_size(8 * L)));
