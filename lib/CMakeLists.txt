@@ -1,27 +1,80 @@
 # ogpoe::lib — header-first algorithm library. Pure computation: Eigen 3.4 only; no OS, heap,
-# exceptions or RTTI.
+# exceptions or RTTI. It defines nothing in its consumers' code (no INTERFACE definitions).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# The no-heap check attributes Eigen's references to the heap with a Python script.
+find_package(Python3 COMPONENTS Interpreter)
 
 add_library(ogpoe_lib INTERFACE)
 add_library(ogpoe::lib ALIAS ogpoe_lib)
 target_include_directories(ogpoe_lib INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ogpoe_lib INTERFACE Eigen3::Eigen)
 target_compile_features(ogpoe_lib INTERFACE cxx_std_17)
-# Capacity-sized matrices (e.g. the L-BFGS-B workspace at N=1073) are larger than Eigen's default
-# 128 KiB guard. They live inside objects the caller places (static, member or worker stack); the
-# library never builds such temporaries on the stack.
-target_compile_definitions(ogpoe_lib INTERFACE EIGEN_STACK_ALLOCATION_LIMIT=16777216)
 
-# ogpoe_lib_objects: the library's templates instantiated at the paper's shapes, compiled with
-# -fno-exceptions -fno-rtti. It is what the no-heap check inspects and what the bare-metal presets
-# build; applications keep using the header-only ogpoe::lib.
+# ogpoe::shapes — the shipped shapes compiled once (ogpoe/precompiled.hpp declares them extern).
+# Each entry is a trainer shape DxMxRxMaxBatch and, after the colon, the expert capacities K of
+# the models built on it. One translation unit per trainer shape keeps the build parallel and
+# every compile small. The defaults are what the tools, runtime, tests and benchmarks use.
+set(OGPOE_LIB_SHAPES
+  "21x50x1x200:512,16;21x20x1x200:512;21x30x1x200:512;21x40x1x200:512;21x60x1x200:512;21x70x1x200:512;21x50x7x200:512;6x25x3x200:512,64,16;1x10x1x200:512,32;2x20x1x200:512;3x20x1x200:512"
+  CACHE STRING "Precompiled shapes: DxMxRxMaxBatch:K,K;...")
+
+set(shape_headers "")
+set(shape_names "")
+set(shape_sources "")
+foreach(entry IN LISTS OGPOE_LIB_SHAPES)
+  if(NOT entry MATCHES "^([0-9]+)x([0-9]+)x([0-9]+)x([0-9]+):([0-9,]+)$")
+    message(FATAL_ERROR "OGPOE_LIB_SHAPES: '${entry}' is not DxMxRxMaxBatch:K[,K...]")
+  endif()
+  set(OGPOE_D ${CMAKE_MATCH_1})
+  set(OGPOE_M ${CMAKE_MATCH_2})
+  set(OGPOE_R ${CMAKE_MATCH_3})
+  set(OGPOE_N ${CMAKE_MATCH_4})
+  set(OGPOE_SHAPE ${OGPOE_D}x${OGPOE_M}x${OGPOE_R}x${OGPOE_N})
+  list(APPEND shape_names ${OGPOE_SHAPE}.hpp)
+  string(REPLACE "," ";" ks "${CMAKE_MATCH_5}")
+  set(OGPOE_MODEL_LINES "")
+  foreach(k IN LISTS ks)
+    string(APPEND OGPOE_MODEL_LINES
+      "OGPOE_MODEL_TEMPLATE(OGPOE_PREFIX, ${OGPOE_D}, ${OGPOE_M}, ${OGPOE_R}, ${k}, ${OGPOE_N})\n")
+  endforeach()
+  # ogpoe/shapes/<shape>.hpp declares the shape extern; lib/src's translation unit defines it.
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/include/ogpoe/shapes/shape.hpp.in
+    ${CMAKE_CURRENT_BINARY_DIR}/include/ogpoe/shapes/${OGPOE_SHAPE}.hpp @ONLY)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/src/shape.cpp.in
+    ${CMAKE_CURRENT_BINARY_DIR}/shapes/shape_${OGPOE_SHAPE}.cpp @ONLY)
+  string(APPEND shape_headers "#include \"ogpoe/shapes/${OGPOE_SHAPE}.hpp\"\n")
+  list(APPEND shape_sources ${CMAKE_CURRENT_BINARY_DIR}/shapes/shape_${OGPOE_SHAPE}.cpp)
+endforeach()
+# A changed list must not leave the headers of shapes no longer compiled behind (only those are
+# removed: rewriting the others would recompile every shape).
+file(GLOB old_headers RELATIVE ${CMAKE_CURRENT_BINARY_DIR}/include/ogpoe/shapes
+     ${CMAKE_CURRENT_BINARY_DIR}/include/ogpoe/shapes/*.hpp)
+foreach(h IN LISTS old_headers)
+  if(NOT h IN_LIST shape_names)
+    file(REMOVE ${CMAKE_CURRENT_BINARY_DIR}/include/ogpoe/shapes/${h})
+  endif()
+endforeach()
+set(OGPOE_SHAPE_HEADERS "${shape_headers}")
+set(OGPOE_LIB_SHAPES_BUILT "${OGPOE_LIB_SHAPES}" PARENT_SCOPE)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/include/ogpoe/precompiled.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/include/ogpoe/precompiled.hpp @ONLY)
+
+# -fno-exceptions -fno-rtti: what the no-heap check inspects and the bare-metal presets build.
 file(GLOB OGPOE_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(ogpoe_lib_objects STATIC ${OGPOE_LIB_SOURCES})
+add_library(ogpoe_lib_objects STATIC ${OGPOE_LIB_SOURCES} ${shape_sources})
+add_library(ogpoe::shapes ALIAS ogpoe_lib_objects)
+set_target_properties(ogpoe_lib_objects PROPERTIES EXPORT_NAME shapes OUTPUT_NAME ogpoe_shapes)
 target_link_libraries(ogpoe_lib_objects PUBLIC ogpoe_lib)
 ogpoe_apply_warnings(ogpoe_lib_objects STRICT)
 target_compile_options(ogpoe_lib_objects PRIVATE -fno-exceptions -fno-rtti)
+# Stack frames of every compiled function (<object>.su): tests/wcet bounds the RT path's.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(ogpoe_lib_objects PRIVATE -fstack-usage)
+endif()
 add_custom_command(TARGET ogpoe_lib_objects POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_lib_objects>
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP}
+          -DPYTHON=${Python3_EXECUTABLE} -DARCHIVE=$<TARGET_FILE:ogpoe_lib_objects>
           -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake
   COMMENT "Checking that lib/ references no heap or exception symbols" VERBATIM)

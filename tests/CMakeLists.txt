@@ -10,7 +10,7 @@ ogpoe_apply_warnings(ogpoe_test_support)
 function(ogpoe_add_gtest name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ogpoe::lib ogpoe_test_support GTest::gtest_main Threads::Threads ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE ogpoe::lib ogpoe::shapes ogpoe_test_support GTest::gtest_main Threads::Threads ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC
     OGPOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ogpoe_apply_warnings(${name})
@@ -35,7 +35,10 @@ endfunction()
 file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS test_dirs)
   get_filename_component(name ${dir} NAME)
+  # tests/consumer is a separate project built against the installed tree
+  # (scripts/consumer-check.sh), not part of this build.
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT name STREQUAL "bench"
+     AND NOT name STREQUAL "consumer"
      AND NOT name IN_LIST OGPOE_EXCLUDE_COMPONENTS)
     add_subdirectory(${dir})
   endif()

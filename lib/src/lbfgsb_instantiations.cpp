@@ -1,13 +1,11 @@
-// L-BFGS-B instantiated at the shapes the experts use (SARCOS: D=21, M=50 gives 21*50 inducing
-// coordinates + 23 hyperparameters = 1073 variables; CTR: D=6, M=25 gives 6*25 + 8 = 158), so
-// that the no-heap symbol check and the bare-metal builds see the whole algorithm, including
-// minimize() driven by a real objective.
+// L-BFGS-B driven by a plain objective at the sizes the experts use (SARCOS: D=21, M=50 gives
+// 21*50 inducing coordinates + 23 hyperparameters = 1073 variables; CTR: D=6, M=25 gives
+// 6*25 + 8 = 158). The solvers themselves are compiled with their shapes (shape_*.cpp); this
+// file shows the no-heap symbol check and the bare-metal builds minimize() with a second kind
+// of objective.
 #include <Eigen/Core>
 
 #include "ogpoe/lbfgsb.hpp"
-
-template class ogpoe::Lbfgsb<1073>;
-template class ogpoe::Lbfgsb<158>;
 
 namespace ogpoe {
 namespace reference {

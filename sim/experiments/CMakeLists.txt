@@ -4,7 +4,7 @@
 # core is a library so tests/experiments runs short versions.
 add_library(ogpoe_ctr_experiments STATIC ctr_experiments.cpp ctr_runtime.cpp)
 target_include_directories(ogpoe_ctr_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ogpoe_ctr_experiments PUBLIC ogpoe::ctr ogpoe::lib ogpoe::runtime
+target_link_libraries(ogpoe_ctr_experiments PUBLIC ogpoe::ctr ogpoe::lib ogpoe::shapes ogpoe::runtime
                                                    ogpoe::sim_devices_ctr Threads::Threads)
 ogpoe_apply_warnings(ogpoe_ctr_experiments)
 

@@ -7,13 +7,15 @@
 #include "data_mean.hpp"
 #include "ogpoe/ctr/cosserat.hpp"
 #include "ogpoe/ogpoe_model.hpp"
+#include "ogpoe/shapes/6x25x3x200.hpp"
 
 namespace ogpoe::ctr::experiments {
 
 // The model shape of the brief: D = 6 joints, M = 25 inducing points, R = 3 shared outputs,
-// K = 64 experts. MaxBatch = 50: the first batch is the 50 initialisation samples, every later
-// batch is one measurement (the runtime's worker trains on each sample as it arrives).
-inline constexpr int kMaxBatch = 50;
+// K = 64 experts. The first batch is the 50 initialisation samples, every later batch is one
+// measurement (the runtime's worker trains on each sample as it arrives). MaxBatch = 200: the
+// capacity of the shape lib/ precompiles (ogpoe/shapes/6x25x3x200.hpp), so it is linked here.
+inline constexpr int kMaxBatch = 200;
 using Model = OgpoeModel<6, 25, 3, 64, kMaxBatch>;
 
 // Hybrid mode: m(q) = Cosserat tip in mm. The solver keeps a warm start, hence the mutable

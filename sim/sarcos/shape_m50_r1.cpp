@@ -1,3 +1,4 @@
+#include "ogpoe/shapes/21x50x1x200.hpp"  // precompiled in ogpoe::shapes
 #include "shapes.hpp"
 
 namespace sarcos {

@@ -28,5 +28,5 @@ ogpoe_apply_warnings(ogpoe_stream_core)
 
 add_executable(ogpoe-stream stream_main.cpp ${shape_sources})
 target_include_directories(ogpoe-stream PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(ogpoe-stream PRIVATE ogpoe_stream_core)
+target_link_libraries(ogpoe-stream PRIVATE ogpoe_stream_core ogpoe::shapes)
 ogpoe_apply_warnings(ogpoe-stream)

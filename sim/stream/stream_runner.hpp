@@ -13,9 +13,12 @@
 #include "ogpoe/ogpoe_model.hpp"
 #include "stream_io.hpp"
 
-inline constexpr int kStreamMaxExperts = 256;
-constexpr int stream_max_batch(int M) {
-  return M * 2 > 100 ? M * 2 : 100;
+// The model shape of every built (D, M, R): the capacities of the shapes lib/ precompiles
+// (OGPOE_LIB_SHAPES), so that a shape compiled there is linked, not compiled again.
+inline constexpr int kStreamMaxExperts = 512;
+inline constexpr int kStreamDefaultExperts = 256;  ///< the run-time cap without --kmax
+constexpr int stream_max_batch(int) {
+  return 200;
 }
 
 inline ogpoe::FusionRule parse_fusion(const std::string& s) {
@@ -75,7 +78,7 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   cfg.fusion = parse_fusion(a.fusion);
   cfg.input_offset = x_mean;
   cfg.input_scale = x_std;
-  cfg.max_experts = a.kmax > 0 ? a.kmax : 0;
+  cfg.max_experts = a.kmax > 0 ? a.kmax : kStreamDefaultExperts;
   if (a.max_iter >= 0) cfg.fit.max_iterations = a.max_iter;
   cfg.fit.freeze_inducing = a.freeze_z;
   cfg.fit.freeze_hyperparameters = a.freeze_hyper;

@@ -13,12 +13,14 @@
 #include <vector>
 
 #include "ogpoe/ogpoe_model.hpp"
+#include "ogpoe/shapes/1x10x1x200.hpp"
 #include "ogpoe/toy/sinc.hpp"
 
 namespace {
 
-constexpr int kM = 10, kK = 32, kB = 20;
-using Model = ogpoe::OgpoeModel<1, kM, 1, kK, kB>;
+constexpr int kM = 10, kK = 32, kB = 20;  // kB: the batch size of the paper's toy
+// The capacity of the shape lib/ precompiles (ogpoe/shapes/1x10x1x200.hpp): linked, not compiled.
+using Model = ogpoe::OgpoeModel<1, kM, 1, kK, 200>;
 using ogpoe::FusionRule;
 using ogpoe::toy::SincStream;
 

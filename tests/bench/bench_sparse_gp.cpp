@@ -10,10 +10,17 @@
 #include <random>
 #include <vector>
 
+#include "ogpoe/shapes/1x10x1x200.hpp"
+#include "ogpoe/shapes/21x50x1x200.hpp"
+#include "ogpoe/shapes/6x25x3x200.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/predictor.hpp"
 
 namespace {
+
+// The shipped shapes' batch capacity (ogpoe::shapes): a batch of N samples costs in proportion to
+// N inside it, so the figures are those of a trainer sized exactly N.
+constexpr int kCapacity = 200;
 
 double quantile(const std::vector<double>& v, double q) {
   std::vector<double> s(v);
@@ -23,10 +30,11 @@ double quantile(const std::vector<double>& v, double q) {
 
 template <int D, int M, int R, int N>
 struct Fixture {
-  ogpoe::ExpertTrainer<D, M, R, N> trainer;
+  ogpoe::ExpertTrainer<D, M, R, kCapacity> trainer;
   ogpoe::SparseGpExpert<D, M, R> expert;
-  Eigen::Matrix<double, D, N * 8> X;
-  Eigen::Matrix<double, R, N * 8> Y;
+  // The data (8 batches; 134 KB at D = 21): on the heap, set up before anything is timed.
+  Eigen::Matrix<double, D, Eigen::Dynamic> X = Eigen::Matrix<double, D, Eigen::Dynamic>(D, N * 8);
+  Eigen::Matrix<double, R, Eigen::Dynamic> Y = Eigen::Matrix<double, R, Eigen::Dynamic>(R, N * 8);
   ogpoe::ExpertFitOptions options;
 
   Fixture() {
@@ -59,7 +67,7 @@ void BM_BoundAndGradient(benchmark::State& state) {
   auto& bound = f.trainer.bound();
   bound.set_batch(f.X.col(7 * N).data(), f.Y.col(7 * N).data(), N);
   bound.set_old_posterior(f.expert.Z, f.expert.P, f.expert.H, f.expert.const_term);
-  typename ogpoe::OnlineBound<D, M, R, N>::Gradient g;
+  typename ogpoe::OnlineBound<D, M, R, kCapacity>::Gradient g;
   double F = 0.0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(bound.evaluate(f.expert.hyper, f.expert.Z, 1e-6, F, &g));

@@ -7,12 +7,15 @@
 
 #include "ogpoe/ogpoe_model.hpp"
 #include "ogpoe/runtime/learner.hpp"
+#include "ogpoe/shapes/1x10x1x200.hpp"
+#include "ogpoe/shapes/6x25x3x200.hpp"
 #include "ogpoe/toy/sinc.hpp"
 
 namespace {
 
-using ToyModel = ogpoe::OgpoeModel<1, 10, 1, 16, 20>;
-using CtrModel = ogpoe::OgpoeModel<6, 25, 3, 64, 100>;
+// The shapes lib/ precompiles (ogpoe::shapes): linked, not compiled again.
+using ToyModel = ogpoe::OgpoeModel<1, 10, 1, 32, 200>;
+using CtrModel = ogpoe::OgpoeModel<6, 25, 3, 64, 200>;
 static_assert(ogpoe::runtime::check_learner<ToyModel>());
 static_assert(ogpoe::runtime::check_learner<CtrModel>());
 static_assert(std::is_trivially_copyable_v<CtrModel::Snapshot>);

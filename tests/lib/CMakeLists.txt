@@ -2,14 +2,25 @@ ogpoe_add_gtest_dir(lib LIBS ogpoe_toy)
 # Toy regression bound: measured median of seeds 0-9 is 0.0399 (docs/results/toy.md), plus margin.
 target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.050)
 
-# The no-heap symbol check must pass on lib/ and must reject an archive that uses the heap.
+# The no-heap symbol check must pass on lib/ and must reject an archive that uses the heap, including
+# through a dynamic-size Eigen product. Given objdump and Python it allows Eigen's level-3 drivers.
+find_package(Python3 COMPONENTS Interpreter)
 add_library(ogpoe_fixture_uses_heap STATIC fixtures/uses_heap.cpp)
+add_library(ogpoe_fixture_uses_dynamic_eigen STATIC fixtures/uses_dynamic_eigen.cpp)
+target_link_libraries(ogpoe_fixture_uses_dynamic_eigen PRIVATE ogpoe::lib)
+target_compile_options(ogpoe_fixture_uses_dynamic_eigen PRIVATE -fno-exceptions)
 add_test(NAME lib_no_heap_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_lib_objects>
+          -DOBJDUMP=${CMAKE_OBJDUMP} -DPYTHON=${Python3_EXECUTABLE}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake)
 add_test(NAME lib_no_heap_check_rejects_heap_user
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_fixture_uses_heap>
           -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake)
-set_tests_properties(lib_no_heap_symbols lib_no_heap_check_rejects_heap_user PROPERTIES LABELS lib)
-set_tests_properties(lib_no_heap_check_rejects_heap_user PROPERTIES
+add_test(NAME lib_no_heap_check_rejects_dynamic_eigen
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_fixture_uses_dynamic_eigen>
+          -DOBJDUMP=${CMAKE_OBJDUMP} -DPYTHON=${Python3_EXECUTABLE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake)
+set_tests_properties(lib_no_heap_symbols lib_no_heap_check_rejects_heap_user
+  lib_no_heap_check_rejects_dynamic_eigen PROPERTIES LABELS lib)
+set_tests_properties(lib_no_heap_check_rejects_heap_user lib_no_heap_check_rejects_dynamic_eigen PROPERTIES
   PASS_REGULAR_EXPRESSION "lib/ must not use the heap or exceptions.*(malloc|operator new)")

@@ -9,16 +9,20 @@
 #include <random>
 
 #include "alloc_counter.hpp"
+#include "ogpoe/shapes/1x10x1x200.hpp"
+#include "ogpoe/shapes/21x50x1x200.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/predictor.hpp"
 #include "ogpoe/toy/sinc.hpp"
 
 namespace {
 
+// The toy's shape as lib/ precompiles it (capacity 200; the tests' batches are smaller).
 constexpr int kM = 10;
 constexpr int kBatch = 20;
+constexpr int kCapacity = 200;
 using Expert = ogpoe::SparseGpExpert<1, kM, 1>;
-using Trainer = ogpoe::ExpertTrainer<1, kM, 1, kBatch>;
+using Trainer = ogpoe::ExpertTrainer<1, kM, 1, kCapacity>;
 
 // Sinc toy options: x scaled by the stream's global standard deviation, lambda = 0.5 (scaled).
 ogpoe::ExpertFitOptions toy_options() {
@@ -74,9 +78,9 @@ TEST(ExpertTrainer, SortedSincStreamDoesNotCollapse) {
 }
 
 TEST(ExpertTrainer, FirstBatchFitsTheSincWithinNoise) {
-  static ogpoe::ExpertTrainer<1, 15, 1, 100> trainer;
+  static Trainer trainer;
   const ogpoe::toy::SincStream s(3);
-  ogpoe::SparseGpExpert<1, 15, 1> e;
+  Expert e;
   e.hyper.kernel.log_ell(0) = std::log(0.5);
   e.hyper.log_sn2 = std::log(0.1);
   // Every fifth sample: 100 points spread over the whole range.
@@ -111,18 +115,18 @@ TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
     Y[i] = s.y[static_cast<std::size_t>(7 * i)];
   }
   {
-    static ogpoe::OnlineBound<1, 15, 1, 100> big_bound;
-    static ogpoe::OnlineBound<1, 15, 1, 20> exact_bound;
+    static ogpoe::OnlineBound<1, kM, 1, kCapacity> big_bound;
+    static ogpoe::OnlineBound<1, kM, 1, 20> exact_bound;
     ASSERT_EQ(big_bound.set_batch(X, Y, 20), ogpoe::Status::Ok);
     ASSERT_EQ(exact_bound.set_batch(X, Y, 20), ogpoe::Status::Ok);
     ogpoe::GpHyperparameters<1> h;
     h.kernel.log_ell(0) = std::log(0.4);
     h.log_sn2 = std::log(0.05);
-    Eigen::Matrix<double, 1, 15> Z;
-    for (int j = 0; j < 15; ++j) Z(0, j) = -1.5 + 0.2 * j;
+    Eigen::Matrix<double, 1, kM> Z;
+    for (int j = 0; j < kM; ++j) Z(0, j) = -1.5 + 0.3 * j;
     double F_big = 0.0, F_exact = 0.0;
-    ogpoe::OnlineBound<1, 15, 1, 100>::Gradient g_big;
-    ogpoe::OnlineBound<1, 15, 1, 20>::Gradient g_exact;
+    ogpoe::OnlineBound<1, kM, 1, kCapacity>::Gradient g_big;
+    ogpoe::OnlineBound<1, kM, 1, 20>::Gradient g_exact;
     ASSERT_TRUE(big_bound.evaluate(h, Z, 1e-6, F_big, &g_big));
     ASSERT_TRUE(exact_bound.evaluate(h, Z, 1e-6, F_exact, &g_exact));
     EXPECT_NEAR(F_big, F_exact, 1e-10 * std::fabs(F_exact));
@@ -132,9 +136,9 @@ TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
     EXPECT_LT((g_big.Z - g_exact.Z).cwiseAbs().maxCoeff(),
               1e-8 * (1.0 + g_exact.Z.cwiseAbs().maxCoeff()));
   }
-  static ogpoe::ExpertTrainer<1, 15, 1, 100> big;
-  static ogpoe::ExpertTrainer<1, 15, 1, 20> exact;
-  ogpoe::SparseGpExpert<1, 15, 1> a, b;
+  static Trainer big;
+  static ogpoe::ExpertTrainer<1, kM, 1, 20> exact;  // the one shape of this file not precompiled
+  Expert a, b;
   a.hyper.kernel.log_ell(0) = b.hyper.kernel.log_ell(0) = std::log(0.5);
   a.hyper.log_sn2 = b.hyper.log_sn2 = std::log(0.1);
   for (int batch = 0; batch < 3; ++batch) {
@@ -154,9 +158,9 @@ TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
   }
 }
 
-// One expert (M = 15) after one update on 100 samples of the sinc toy (seed 9).
-bool train_sinc_expert(ogpoe::SparseGpExpert<1, 15, 1>& e) {
-  static ogpoe::ExpertTrainer<1, 15, 1, 100> trainer;
+// One expert (M = 10) after one update on 100 samples of the sinc toy (seed 9).
+bool train_sinc_expert(Expert& e) {
+  static Trainer trainer;
   const ogpoe::toy::SincStream s(9);
   e.hyper.kernel.log_ell(0) = std::log(0.5);
   e.hyper.log_sn2 = std::log(0.1);
@@ -170,9 +174,9 @@ bool train_sinc_expert(ogpoe::SparseGpExpert<1, 15, 1>& e) {
 
 // The snapshot predictor (cached sf2, sn2) gives the expert's own prediction.
 TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
-  ogpoe::SparseGpExpert<1, 15, 1> e;
+  Expert e;
   ASSERT_TRUE(train_sinc_expert(e));
-  ogpoe::GpPredictor<1, 15, 1> p;
+  ogpoe::GpPredictor<1, kM, 1> p;
   p.load(e);
   for (int i = 0; i < 40; ++i) {
     Eigen::Matrix<double, 1, 1> x;
@@ -190,9 +194,9 @@ TEST(ExpertTrainer, SnapshotPredictorEqualsTheExpertsPrediction) {
 // Far from every inducing point the prediction is the prior (mean 0, V = sf2) to rounding, and
 // no intermediate is subnormal (the kernel floor): a far query costs what a near one does.
 TEST(ExpertTrainer, FarQueryPredictsThePriorWithoutSubnormals) {
-  ogpoe::SparseGpExpert<1, 15, 1> e;
+  Expert e;
   ASSERT_TRUE(train_sinc_expert(e));
-  ogpoe::GpPredictor<1, 15, 1> p;
+  ogpoe::GpPredictor<1, kM, 1> p;
   p.load(e);
   for (double far : {40.0, 1e3, -1e6}) {
     Eigen::Matrix<double, 1, 1> x;
@@ -289,7 +293,7 @@ TEST(ExpertTrainer, BadBatchLeavesTheExpertUntouched) {
   X[3] = std::numeric_limits<double>::infinity();
   EXPECT_EQ(trainer.update(e, X, Y, kBatch, toy_options()), ogpoe::Status::NonFiniteInput);
   EXPECT_TRUE(same_state(e, before));
-  EXPECT_EQ(trainer.update(e, X, Y, kBatch + 1, toy_options()), ogpoe::Status::InvalidArgument);
+  EXPECT_EQ(trainer.update(e, X, Y, kCapacity + 1, toy_options()), ogpoe::Status::InvalidArgument);
   EXPECT_TRUE(same_state(e, before));
 }
 
@@ -353,7 +357,7 @@ TEST(ExpertTrainer, HybridModeLearnsTheResidualOfAMeanFunction) {
 TEST(ExpertTrainer, NoHeapAtSarcosShape) {
   OGPOE_REQUIRE_ALLOC_COUNTING();
   constexpr int D = 21, M = 50, N = 100;
-  static ogpoe::ExpertTrainer<D, M, 1, N> trainer;
+  static ogpoe::ExpertTrainer<D, M, 1, 200> trainer;
   static ogpoe::SparseGpExpert<D, M, 1> e;
   static Eigen::Matrix<double, D, N> X;
   static Eigen::Matrix<double, 1, N> Y;

@@ -12,6 +12,8 @@
 
 #include "alloc_counter.hpp"
 #include "ogpoe/ogpoe_model.hpp"
+#include "ogpoe/shapes/1x10x1x200.hpp"
+#include "ogpoe/shapes/21x50x1x200.hpp"
 #include "ogpoe/toy/sinc.hpp"
 
 namespace {
@@ -113,8 +115,9 @@ TEST(Fusion, FarFromEveryExpertGPoEFallsBackToTheMeanOfPriors) {
 }
 
 // --- The model ----------------------------------------------------------------------------
-constexpr int kM = 10, kK = 16, kB = 20;
-using ToyModel = ogpoe::OgpoeModel<1, kM, 1, kK, kB>;
+// The toy's model as lib/ precompiles it (K = 32, capacity 200); the toy streams batches of kB.
+constexpr int kM = 10, kK = 32, kB = 20, kCapacity = 200;
+using ToyModel = ogpoe::OgpoeModel<1, kM, 1, kK, kCapacity>;
 
 ToyModel::Config toy_config(double lambda = 0.5) {
   ToyModel::Config c;
@@ -169,9 +172,11 @@ TEST(OgpoeModel, SincToyReachesThePapersPatternOverSeeds) {
 }
 
 TEST(OgpoeModel, CapacityExhaustionIsCountedNotOverflowed) {
-  static ogpoe::OgpoeModel<1, 5, 1, 2, kB> model;
-  ogpoe::OgpoeModel<1, 5, 1, 2, kB>::Config c;
+  static ToyModel model;
+  model = ToyModel{};
+  ToyModel::Config c;
   c.lambda = 0.1;
+  c.max_experts = 2;  // the run-time cap: the same path as a full capacity K
   ASSERT_EQ(model.configure(c), Status::Ok);
   const ogpoe::toy::SincStream s(0);
   for (int b = 0; b < 5; ++b)
@@ -198,7 +203,7 @@ TEST(OgpoeModel, BadBatchIsRejectedWholeAndChangesNothing) {
   Y[5] = 0.0;
   X[9] = -std::numeric_limits<double>::infinity();
   EXPECT_EQ(model.add_batch(X, Y, kB), Status::NonFiniteInput);
-  EXPECT_EQ(model.add_batch(X, Y, kB + 1), Status::InvalidArgument);
+  EXPECT_EQ(model.add_batch(X, Y, kCapacity + 1), Status::InvalidArgument);
   EXPECT_EQ(model.rejected_batches(), 3);
   // Everything but the rejection counter is unchanged.
   static ToyModel copy;
@@ -243,7 +248,7 @@ TEST(OgpoeModel, SerialiseRoundTripGivesIdenticalPredictionsAndRejectsCorruption
   EXPECT_EQ(victim.deserialize(buf, n - 3), Status::CorruptData);
   EXPECT_EQ(victim.experts(), 0);
   // A different shape is refused.
-  static ogpoe::OgpoeModel<1, kM, 1, kK + 1, kB> other;
+  static ogpoe::OgpoeModel<1, kM, 1, 512, kCapacity> other;
   EXPECT_NE(other.deserialize(buf, n), Status::Ok);
 }
 
@@ -414,8 +419,8 @@ TEST(OgpoeModel, SharedHyperparametersFreezeAfterTheWarmUp) {
 
 TEST(OgpoeModel, NoHeapOnAddBatchAndPredictAtSarcosShape) {
   OGPOE_REQUIRE_ALLOC_COUNTING();
-  constexpr int D = 21, M = 50, K = 8, N = 100;
-  using Model = ogpoe::OgpoeModel<D, M, 1, K, N>;
+  constexpr int D = 21, M = 50, K = 16, N = 100;
+  using Model = ogpoe::OgpoeModel<D, M, 1, K, 200>;
   static Model model;
   static Eigen::Matrix<double, D, N> X;
   static Eigen::Matrix<double, 1, N> Y;

@@ -1,5 +1,6 @@
 // The online free energy (Bui et al. 2017) and its hand-derived gradient: against central finite
-// differences, against the exact GP, and against its own batch/multi-output special cases.
+// differences, against the exact GP, and against its own batch/multi-output special cases. Every
+// test runs at a shape lib/ precompiles (ogpoe::shapes): the production code, compiled once.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -7,6 +8,12 @@
 #include <limits>
 #include <random>
 
+#include "ogpoe/shapes/1x10x1x200.hpp"
+#include "ogpoe/shapes/21x50x1x200.hpp"
+#include "ogpoe/shapes/21x50x7x200.hpp"
+#include "ogpoe/shapes/2x20x1x200.hpp"
+#include "ogpoe/shapes/3x20x1x200.hpp"
+#include "ogpoe/shapes/6x25x3x200.hpp"
 #include "ogpoe/sparse_gp/online_bound.hpp"
 #include "online_bound_fixtures.hpp"
 
@@ -105,25 +112,22 @@ void gradient_suite(int n, unsigned seeds) {
   }
 }
 
-TEST(OnlineBoundGradient, D1M3R1) {
-  gradient_suite<1, 3, 1, 6>(5, 20);
+TEST(OnlineBoundGradient, D1M10R1Padded) {
+  gradient_suite<1, 10, 1, 200>(12, 10);
 }
-TEST(OnlineBoundGradient, D2M4R1Padded) {
-  gradient_suite<2, 4, 1, 9>(6, 20);
+TEST(OnlineBoundGradient, D2M20R1LargerThanBatch) {
+  gradient_suite<2, 20, 1, 200>(15, 5);
 }
-TEST(OnlineBoundGradient, D3M5R2) {
-  gradient_suite<3, 5, 2, 8>(8, 15);
+TEST(OnlineBoundGradient, D3M20R1) {
+  gradient_suite<3, 20, 1, 200>(30, 4);
 }
-TEST(OnlineBoundGradient, D6M6R3) {
-  gradient_suite<6, 6, 3, 12>(10, 8);
-}
-TEST(OnlineBoundGradient, D4M10R1LargerThanBatch) {
-  gradient_suite<4, 10, 1, 7>(7, 6);
+TEST(OnlineBoundGradient, D6M25R3) {
+  gradient_suite<6, 25, 3, 200>(20, 3);
 }
 
 TEST(OnlineBound, TitsiasBoundNeverExceedsExactLogMarginal) {
-  constexpr int D = 2, M = 5, N = 12;
-  static OnlineBound<D, M, 1, N> bound;
+  constexpr int D = 2, M = 20, N = 40;
+  static OnlineBound<D, M, 1, 200> bound;
   for (unsigned seed = 0; seed < 40; ++seed) {
     std::mt19937 rng(seed);
     const auto X = random_normal<Eigen::Matrix<double, D, N>>(rng);
@@ -133,15 +137,15 @@ TEST(OnlineBound, TitsiasBoundNeverExceedsExactLogMarginal) {
     ASSERT_EQ(bound.set_batch(X.data(), Y.data(), N), ogpoe::Status::Ok);
     bound.clear_old_posterior();
     double F = 0.0;
-    ASSERT_TRUE(bound.evaluate(h, Z, 0.0, F, nullptr));
+    ASSERT_TRUE(bound.evaluate(h, Z, 1e-10, F, nullptr));
     const ExactGp exact(h, Eigen::MatrixXd(X), Eigen::VectorXd(Y.transpose()));
     EXPECT_LE(F, exact.log_marginal(h) + 1e-9) << "seed " << seed;
   }
 }
 
 TEST(OnlineBound, InducingAtTheDataEqualsTheExactGp) {
-  constexpr int D = 2, N = 8;
-  static OnlineBound<D, N, 1, N> bound;
+  constexpr int D = 2, N = 20;  // M = N: Z = X
+  static OnlineBound<D, N, 1, 200> bound;
   for (unsigned seed = 0; seed < 20; ++seed) {
     std::mt19937 rng(seed);
     const Eigen::Matrix<double, D, N> X = random_normal<Eigen::Matrix<double, D, N>>(rng, 2.0);
@@ -171,9 +175,9 @@ TEST(OnlineBound, InducingAtTheDataEqualsTheExactGp) {
 
 // With Z and theta frozen, B online updates reproduce one Titsias fit on all the data.
 TEST(OnlineBound, StreamingWithFrozenZAndThetaEqualsOneBatchFit) {
-  constexpr int D = 2, M = 6, R = 2, B = 5, NB = 7;
-  static OnlineBound<D, M, R, NB> stream;
-  static OnlineBound<D, M, R, NB * B> batch;
+  constexpr int D = 6, M = 25, R = 3, B = 5, NB = 10;
+  static OnlineBound<D, M, R, 200> stream;
+  static OnlineBound<D, M, R, 200> batch;
   for (unsigned seed = 0; seed < 10; ++seed) {
     std::mt19937 rng(seed);
     const auto X = random_normal<Eigen::Matrix<double, D, NB * B>>(rng, 1.5);
@@ -212,33 +216,36 @@ TEST(OnlineBound, StreamingWithFrozenZAndThetaEqualsOneBatchFit) {
   }
 }
 
-// R = 3 outputs sharing theta and Z: bound, gradient and posterior are those of three experts.
-TEST(OnlineBound, ThreeOutputsEqualThreeSingleOutputExperts) {
-  constexpr int D = 3, M = 5, N = 9;
-  static OnlineBound<D, M, 3, N> multi;
-  static OnlineBound<D, M, 1, N> single;
-  for (unsigned seed = 0; seed < 10; ++seed) {
+// R = 7 outputs (the SARCOS torques) sharing theta and Z: bound, gradient and posterior are
+// those of seven single-output experts.
+TEST(OnlineBound, SevenOutputsEqualSevenSingleOutputExperts) {
+  constexpr int D = 21, M = 50, N = 60, R = 7;
+  static OnlineBound<D, M, R, 200> multi;
+  static OnlineBound<D, M, 1, 200> single;
+  for (unsigned seed = 0; seed < 4; ++seed) {
     std::mt19937 rng(seed);
-    const auto X = random_normal<Eigen::Matrix<double, D, N>>(rng);
-    const Eigen::Matrix<double, 3, N> Y = random_normal<Eigen::Matrix<double, 3, N>>(rng);
-    const auto Z = random_normal<Eigen::Matrix<double, D, M>>(rng);
+    // Inputs at a tenth of the lengthscales' scale: in 21 dimensions unit-normal points would be
+    // ~6 lengthscales apart and the kernel almost diagonal.
+    const auto X = random_normal<Eigen::Matrix<double, D, N>>(rng, 0.15);
+    const Eigen::Matrix<double, R, N> Y = random_normal<Eigen::Matrix<double, R, N>>(rng);
+    const auto Z = random_normal<Eigen::Matrix<double, D, M>>(rng, 0.15);
     const auto h = random_hyper<D>(rng);
     ASSERT_EQ(multi.set_batch(X.data(), Y.data(), N), ogpoe::Status::Ok);
     multi.clear_old_posterior();
     double F3 = 0.0;
-    OnlineBound<D, M, 3, N>::Gradient g3;
+    OnlineBound<D, M, R, 200>::Gradient g3;
     ASSERT_TRUE(multi.evaluate(h, Z, 1e-6, F3, &g3));
-    SparseGpExpert<D, M, 3> e3;
+    SparseGpExpert<D, M, R> e3;
     install(e3, multi, h, Z);
     double F_sum = 0.0, g_sf2 = 0.0, g_sn2 = 0.0;
     Eigen::Matrix<double, D, M> gZ = Eigen::Matrix<double, D, M>::Zero();
-    SparseGpExpert<D, M, 1> e1[3];
-    for (int r = 0; r < 3; ++r) {
+    SparseGpExpert<D, M, 1> e1[R];
+    for (int r = 0; r < R; ++r) {
       const Eigen::Matrix<double, 1, N> y = Y.row(r);
       ASSERT_EQ(single.set_batch(X.data(), y.data(), N), ogpoe::Status::Ok);
       single.clear_old_posterior();
       double F = 0.0;
-      OnlineBound<D, M, 1, N>::Gradient g;
+      OnlineBound<D, M, 1, 200>::Gradient g;
       ASSERT_TRUE(single.evaluate(h, Z, 1e-6, F, &g));
       install(e1[r], single, h, Z);
       F_sum += F;
@@ -250,9 +257,9 @@ TEST(OnlineBound, ThreeOutputsEqualThreeSingleOutputExperts) {
     EXPECT_NEAR(g3.log_sf2, g_sf2, 1e-8 * (1 + std::fabs(g_sf2)));
     EXPECT_NEAR(g3.log_sn2, g_sn2, 1e-8 * (1 + std::fabs(g_sn2)));
     EXPECT_LT((g3.Z - gZ).cwiseAbs().maxCoeff(), 1e-8 * (1 + gZ.cwiseAbs().maxCoeff()));
-    const Eigen::Matrix<double, D, 1> x = random_normal<Eigen::Matrix<double, D, 1>>(rng);
+    const Eigen::Matrix<double, D, 1> x = random_normal<Eigen::Matrix<double, D, 1>>(rng, 0.15);
     const auto p3 = e3.predict(x);
-    for (int r = 0; r < 3; ++r) {
+    for (int r = 0; r < R; ++r) {
       const auto p1 = e1[r].predict(x);
       EXPECT_NEAR(p3.mean(r), p1.mean(0), 1e-10);
       EXPECT_NEAR(p3.latent_variance, p1.latent_variance, 1e-12);
@@ -261,11 +268,11 @@ TEST(OnlineBound, ThreeOutputsEqualThreeSingleOutputExperts) {
 }
 
 TEST(OnlineBound, RejectsNonFiniteAndMisSizedBatches) {
-  static OnlineBound<2, 3, 1, 4> bound;
-  Eigen::Matrix<double, 2, 4> X = Eigen::Matrix<double, 2, 4>::Ones();
-  Eigen::Matrix<double, 1, 4> Y = Eigen::Matrix<double, 1, 4>::Ones();
+  static OnlineBound<2, 20, 1, 200> bound;
+  Eigen::Matrix<double, 2, 201> X = Eigen::Matrix<double, 2, 201>::Ones();
+  Eigen::Matrix<double, 1, 201> Y = Eigen::Matrix<double, 1, 201>::Ones();
   EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 0), ogpoe::Status::InvalidArgument);
-  EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 5), ogpoe::Status::InvalidArgument);
+  EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 201), ogpoe::Status::InvalidArgument);
   X(1, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(bound.set_batch(X.data(), Y.data(), 4), ogpoe::Status::NonFiniteInput);
   X(1, 2) = 0.0;

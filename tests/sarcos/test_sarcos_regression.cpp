@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "sarcos_run.hpp"
+#include "shapes.hpp"  // the runner at M = 50, compiled once in ogpoe_sarcos_core
 
 namespace {
 
@@ -62,7 +62,7 @@ TEST(SarcosRegression, PaperProtocolFirst3000Rows) {
   sarcos::StreamOptions o;  // the paper: M = 50, lambda = 3.5, batches of 100, gPoE
   o.prequential = true;
   o.all_fusions = false;
-  const sarcos::StreamResult r = sarcos::run_stream<50, 1>(ds, o);
+  const sarcos::StreamResult r = sarcos::run_m50_r1(ds, o);
   print("paper", r);
   const auto& gpoe = r.fusion_scores[0].second;
   EXPECT_EQ(r.fusion_scores[0].first, "gpoe");
@@ -82,7 +82,7 @@ TEST(SarcosRegression, SharedHyperparameterVariantFirst3000Rows) {
   o.fusion_nearest = 3;
   o.prequential = true;
   o.all_fusions = false;
-  const sarcos::StreamResult r = sarcos::run_stream<50, 1>(ds, o);
+  const sarcos::StreamResult r = sarcos::run_m50_r1(ds, o);
   print("shared", r);
   const auto& gpoe = r.fusion_scores[0].second;
   EXPECT_EQ(r.fusion_scores[0].first, "gpoe@3");

@@ -5,7 +5,7 @@ find_package(Threads REQUIRED)
 # The RT-path entry points, alone in their TU so that its .su file lists only them and their
 # non-inlined callees. Same flags as lib/ (STRICT, no exceptions/RTTI).
 add_library(ogpoe_wcet_rt STATIC rt_path.cpp)
-target_link_libraries(ogpoe_wcet_rt PUBLIC ogpoe::lib)
+target_link_libraries(ogpoe_wcet_rt PUBLIC ogpoe::lib ogpoe::shapes)
 target_include_directories(ogpoe_wcet_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ogpoe_wcet_rt PRIVATE -fstack-usage -fno-exceptions -fno-rtti)
 # Same Eigen configuration in every TU of the programs below (ODR), as the test programs use.
@@ -13,8 +13,10 @@ target_compile_definitions(ogpoe_wcet_rt PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 # Not STRICT: ogpoe_model.hpp is not -Wsign-conversion clean yet (int-sized arrays; reported).
 ogpoe_apply_warnings(ogpoe_wcet_rt)
 # GCC writes <object stem>.su next to the object file.
+# The library code they call is compiled in ogpoe::shapes (lib/CMakeLists.txt, -fstack-usage).
+set(lib_su ${PROJECT_BINARY_DIR}/lib/CMakeFiles/ogpoe_lib_objects.dir/shapes)
 set(OGPOE_WCET_SU_FILE
-    ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/ogpoe_wcet_rt.dir/rt_path.cpp.su)
+    "${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/ogpoe_wcet_rt.dir/rt_path.cpp.su|${lib_su}/shape_21x50x1x200.cpp.su|${lib_su}/shape_6x25x3x200.cpp.su")
 
 add_library(ogpoe_wcet_fixtures STATIC fixtures.cpp)
 target_link_libraries(ogpoe_wcet_fixtures PUBLIC ogpoe_wcet_rt)

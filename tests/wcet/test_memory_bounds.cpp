@@ -43,13 +43,13 @@ void expect_between(const char* what, std::size_t payload_bytes, std::size_t sla
 }
 
 TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
-  constexpr int D = kSarcosD, M = kSarcosM, R = kSarcosR, K = kMaxExperts, N = kBatch;
+  constexpr int D = kSarcosD, M = kSarcosM, R = kSarcosR, K = kMaxExperts, N = kBatchCapacity;
   expect_between<SarcosExpert>("SparseGpExpert<21,50,1>", kDouble * expert_doubles(D, M, R), 128);
   expect_between<ogpoe::GpPredictor<D, M, R>>("GpPredictor<21,50,1>",
                                               kDouble * predictor_doubles(D, M, R), 64);
   expect_between<ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>>(
       "SparseGpExpert<6,25,3>", kDouble * expert_doubles(kCtrD, kCtrM, kCtrR), 128);
-  expect_between<SarcosBound>("OnlineBound<21,50,1,100>", kDouble * bound_doubles(D, M, R, N), 256);
+  expect_between<SarcosBound>("OnlineBound<21,50,1,200>", kDouble * bound_doubles(D, M, R, N), 256);
   // L-BFGS-B: S and Y (2 N m) plus 14 N-vectors and 4 N int vectors (lbfgsb.hpp), m = 10, plus
   // O(m^2) matrices.
   constexpr std::size_t n = kSarcosVars, m = 10;
@@ -64,41 +64,63 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
   const std::size_t model_payload =
       K * (sizeof(SarcosExpert) + sizeof(ogpoe::GpPredictor<D, M, R>)) + sizeof(SarcosTrainer) +
       kDouble * static_cast<std::size_t>(2 * D * N + 2 * R * N + D * K + D * M + K);
-  expect_between<SarcosModel>("OgpoeModel<21,50,1,16,100>", model_payload, 4096);
+  expect_between<SarcosModel>("OgpoeModel<21,50,1,16,200>", model_payload, 4096);
   const std::size_t ctr_payload = K * (sizeof(ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>) +
                                        sizeof(ogpoe::GpPredictor<kCtrD, kCtrM, kCtrR>)) +
                                   sizeof(ogpoe::ExpertTrainer<kCtrD, kCtrM, kCtrR, N>) +
                                   kDouble * static_cast<std::size_t>(2 * kCtrD * N + 2 * kCtrR * N +
                                                                      kCtrD * K + kCtrD * kCtrM + K);
-  expect_between<CtrModel>("OgpoeModel<6,25,3,16,100>", ctr_payload, 4096);
+  expect_between<CtrModel>("OgpoeModel<6,25,3,16,200>", ctr_payload, 4096);
   // The trainer is the bound, the optimiser and the inducing selection over M + N candidates;
   // absolute caps keep the documented totals honest (docs/wcet.md).
-  std::printf("  sizeof(ExpertTrainer<21,50,1,100>) = %zu\n", sizeof(SarcosTrainer));
-  EXPECT_LE(sizeof(SarcosTrainer), sizeof(SarcosBound) + sizeof(SarcosLbfgsb) + 200 * 1024u);
+  // Besides them: the inducing selection (factor M (M + N), residual and flags M + N, candidates
+  // D (M + N)), x and its box (3 n), Z0 and Z (2 D M), the gradient (n) and the posterior
+  // (2 M^2 + 2 M R).
+  std::printf("  sizeof(ExpertTrainer<21,50,1,200>) = %zu\n", sizeof(SarcosTrainer));
+  const std::size_t trainer_extra =
+      kDouble * static_cast<std::size_t>((M + D + 2) * (M + N) + 4 * static_cast<int>(n) +
+                                         2 * D * M + 2 * M * M + 2 * M * R);
+  EXPECT_LE(sizeof(SarcosTrainer),
+            sizeof(SarcosBound) + sizeof(SarcosLbfgsb) + trainer_extra + 4096);
   EXPECT_LE(sizeof(SarcosModel), 3u * 1024 * 1024) << "SARCOS model over its 3 MiB budget";
   EXPECT_LE(sizeof(CtrModel), 1u * 1024 * 1024) << "CTR model over its 1 MiB budget";
 }
 
 struct Frame {
+  int file = 0;  ///< index in OGPOE_WCET_SU_FILE: 0 rt_path, 1 the SARCOS shape, 2 the CTR shape
   std::string function;
   long bytes = -1;
   std::string qualifier;
 };
 
 // .su lines: "<file>:<line>:<col>:<function>\t<bytes>\t<static|dynamic|dynamic,bounded>".
+// OGPOE_WCET_SU_FILE lists the RT-path TU's file and those of the shipped shapes it calls into
+// ('|'-separated). A shape file also holds its models of other capacities K (e.g. the tools'
+// K = 512): only the WCET models' (K = kMaxExperts) frames are read.
 std::vector<Frame> read_frames() {
   std::vector<Frame> frames;
-  std::ifstream f(OGPOE_WCET_SU_FILE);
-  std::string line;
-  while (std::getline(f, line)) {
-    const auto t1 = line.find('\t');
-    const auto t2 = line.find('\t', t1 + 1);
-    if (t1 == std::string::npos || t2 == std::string::npos) continue;
-    Frame fr;
-    fr.function = line.substr(0, t1);
-    fr.bytes = std::stol(line.substr(t1 + 1, t2 - t1 - 1));
-    fr.qualifier = line.substr(t2 + 1);
-    frames.push_back(fr);
+  const std::string files = OGPOE_WCET_SU_FILE;
+  const std::string wcet_k = "int K = " + std::to_string(kMaxExperts) + ";";
+  int index = 0;
+  for (std::size_t start = 0; start <= files.size(); ++index) {
+    const std::size_t end = std::min(files.find('|', start), files.size());
+    std::ifstream f(files.substr(start, end - start));
+    start = end + 1;
+    std::string line;
+    while (std::getline(f, line)) {
+      const auto t1 = line.find('\t');
+      const auto t2 = line.find('\t', t1 + 1);
+      if (t1 == std::string::npos || t2 == std::string::npos) continue;
+      Frame fr;
+      fr.file = index;
+      fr.function = line.substr(0, t1);
+      if (fr.function.find("int K = ") != std::string::npos &&
+          fr.function.find(wcet_k) == std::string::npos)
+        continue;
+      fr.bytes = std::stol(line.substr(t1 + 1, t2 - t1 - 1));
+      fr.qualifier = line.substr(t2 + 1);
+      frames.push_back(fr);
+    }
   }
   return frames;
 }
@@ -149,15 +171,22 @@ TEST(MemoryBounds, RtPathStackFramesAreStaticAndBounded) {
   // Eigen's GEMM/TRSM kernels, whose alloca'd blocking buffers Eigen caps by its blocking sizes
   // (docs/wcet.md, "Stack"); anything else dynamic fails.
   long total = 0, largest = 0;
+  std::size_t counted = 0;
   for (const Frame& fr : frames) {
-    total += fr.bytes;
-    largest = std::max(largest, fr.bytes);
+    if (fr.file <= 1) {  // the SARCOS training path: rt_path.cpp and its shape's library code
+      total += fr.bytes;
+      largest = std::max(largest, fr.bytes);
+      ++counted;
+    }
     if (is_dynamic_unbounded(fr) && fr.function.find("Eigen::internal::") == std::string::npos)
       ADD_FAILURE() << fr.function << ": unbounded stack outside Eigen's product kernels";
   }
-  std::printf("  %zu frames in rt_path.cpp: largest %ld bytes, sum %ld bytes (budget 1 MiB)\n",
-              frames.size(), largest, total);
-  EXPECT_LE(total, 1L << 20) << "training-path stack bound over 1 MiB";
+  // The frames grow with MaxBatch (the kernel adjoints' M x N temporaries): 1.36 MB at the
+  // shipped capacity 200 (2026-12-18); the worker thread has 8 MiB (thread_table.hpp).
+  std::printf(
+      "  %zu SARCOS training-path frames: largest %ld bytes, sum %ld bytes (budget 2 MiB)\n",
+      counted, largest, total);
+  EXPECT_LE(total, 2L << 20) << "training-path stack bound over 2 MiB";
 }
 
 }  // namespace

@@ -1,14 +1,17 @@
 // The shapes the WCET evidence is measured at (docs/wcet.md): the paper's SARCOS experts (D=21,
 // M=50, R=1) and the CTR experts (D=6, M=25, R=3), each with K = kMaxExperts experts configured
-// and filled, batches of up to kBatch samples. rt_path.cpp holds the real-time entry points as
-// separate, non-inlined functions so that callgrind can count them and -fstack-usage can bound
-// their frames; fixtures.cpp builds deterministic models to run them on.
+// and filled, batches of kBatch samples in the shipped capacity kBatchCapacity. rt_path.cpp holds
+// the real-time entry points as separate, non-inlined functions so that callgrind can count them
+// and -fstack-usage can bound their frames (the library code they call is compiled, with
+// -fstack-usage too, in ogpoe::shapes); fixtures.cpp builds deterministic models to run them on.
 #pragma once
 
 #include <Eigen/Core>
 
 #include "ogpoe/lbfgsb.hpp"
 #include "ogpoe/ogpoe_model.hpp"
+#include "ogpoe/shapes/21x50x1x200.hpp"  // compiled in ogpoe::shapes (with -fstack-usage)
+#include "ogpoe/shapes/6x25x3x200.hpp"
 #include "ogpoe/sparse_gp/expert.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/online_bound.hpp"
@@ -16,17 +19,18 @@
 
 namespace ogpoe::wcet {
 
-inline constexpr int kMaxExperts = 16;  ///< K: configured maximum and filled in every fixture
-inline constexpr int kBatch = 100;      ///< N: the training batch of the issue's targets
+inline constexpr int kMaxExperts = 16;      ///< K: configured maximum and filled in every fixture
+inline constexpr int kBatch = 100;          ///< N: the training batch of the issue's targets
+inline constexpr int kBatchCapacity = 200;  ///< MaxBatch: the shipped shapes' (ogpoe::shapes)
 
 inline constexpr int kSarcosD = 21, kSarcosM = 50, kSarcosR = 1;
 inline constexpr int kCtrD = 6, kCtrM = 25, kCtrR = 3;
 
-using SarcosModel = OgpoeModel<kSarcosD, kSarcosM, kSarcosR, kMaxExperts, kBatch>;
-using CtrModel = OgpoeModel<kCtrD, kCtrM, kCtrR, kMaxExperts, kBatch>;
+using SarcosModel = OgpoeModel<kSarcosD, kSarcosM, kSarcosR, kMaxExperts, kBatchCapacity>;
+using CtrModel = OgpoeModel<kCtrD, kCtrM, kCtrR, kMaxExperts, kBatchCapacity>;
 using SarcosExpert = SparseGpExpert<kSarcosD, kSarcosM, kSarcosR>;
-using SarcosBound = OnlineBound<kSarcosD, kSarcosM, kSarcosR, kBatch>;
-using SarcosTrainer = ExpertTrainer<kSarcosD, kSarcosM, kSarcosR, kBatch>;
+using SarcosBound = OnlineBound<kSarcosD, kSarcosM, kSarcosR, kBatchCapacity>;
+using SarcosTrainer = ExpertTrainer<kSarcosD, kSarcosM, kSarcosR, kBatchCapacity>;
 inline constexpr int kSarcosVars = SarcosTrainer::kVars;  // 1073
 using SarcosLbfgsb = Lbfgsb<kSarcosVars>;
 using SarcosVec = Eigen::Matrix<double, kSarcosVars, 1>;

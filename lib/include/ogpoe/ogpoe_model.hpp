@@ -15,6 +15,7 @@
 #include "ogpoe/model/crc32.hpp"
 #include "ogpoe/model/dp_means.hpp"
 #include "ogpoe/model/fusion.hpp"
+#include "ogpoe/model/wire.hpp"
 #include "ogpoe/sparse_gp/expert.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/predictor.hpp"
@@ -47,7 +48,7 @@ struct OgpoeConfig {
   /// its next update, as it does whenever theta moves), and later updates run at most
   /// frozen_max_iterations L-BFGS-B iterations on Z (0: the greedy selection only, then q(u) in
   /// closed form). docs/model.md, "Shared hyperparameters".
-  long shared_hyper_after_samples = 0;
+  std::int64_t shared_hyper_after_samples = 0;
   int frozen_max_iterations = 0;
 };
 
@@ -81,7 +82,7 @@ class OgpoeModel {
   /// size, so the runtime can hand it between threads as bytes.
   struct Snapshot {
     int count;
-    long version;
+    std::int64_t version;
     FusionRule fusion;
     int fusion_nearest;
     double lambda;
@@ -92,9 +93,8 @@ class OgpoeModel {
     GpPredictor<D, M, R> experts[static_cast<std::size_t>(K)];
 
     Prediction predict_fused(const double* x, FusionRule rule) const noexcept {
-      return fused_predict(experts, Eigen::Map<const Eigen::Matrix<double, D, K>>(means), count,
-                           rule, fusion_nearest, lambda, Eigen::Map<const Input>(offset),
-                           Eigen::Map<const Input>(inv_scale), mean_function, x);
+      return fused_predict(experts, means, count, rule, fusion_nearest, lambda, offset, inv_scale,
+                           mean_function, x);
     }
     /// The runtime's Learner interface: R means and R predictive variances (latent + noise).
     bool predict(const double* x, double* mean, double* variance) const noexcept {
@@ -115,23 +115,7 @@ class OgpoeModel {
 
   /// Sets the configuration; only before the first batch (InvalidArgument afterwards or when a
   /// value is out of range).
-  Status configure(const Config& c) noexcept {
-    if (dp_.count() > 0) return Status::InvalidArgument;
-    if (!(c.lambda > 0.0) || !std::isfinite(c.lambda)) return Status::InvalidArgument;
-    if (c.fusion_nearest < 0 || c.shared_hyper_after_samples < 0 || c.frozen_max_iterations < 0)
-      return Status::InvalidArgument;
-    if (!(c.fit.forgetting > 0.0 && c.fit.forgetting <= 1.0)) return Status::InvalidArgument;
-    for (int d = 0; d < D; ++d)
-      if (!(c.input_scale(d) > 0.0) || !std::isfinite(c.input_offset(d)))
-        return Status::InvalidArgument;
-    cfg_ = c;
-    fit_ = c.fit;
-    if (c.lengthscale_bound_from_lambda)
-      fit_.lengthscale_upper = std::fmin(fit_.lengthscale_upper, 2.0 * c.lambda);
-    if (!(fit_.lengthscale_lower < fit_.lengthscale_upper)) return Status::InvalidArgument;
-    inv_scale_ = c.input_scale.cwiseInverse();
-    return Status::Ok;
-  }
+  Status configure(const Config& c) noexcept;
   const Config& config() const noexcept { return cfg_; }
   /// Initial inducing inputs of the first expert (D x M column-major, data units), instead of the
   /// greedy selection from the first batch. Only before the first batch.
@@ -153,33 +137,11 @@ class OgpoeModel {
   /// Learns from a batch: X column-major D x n, Y column-major R x n, data units. The first batch
   /// initialises the first cluster and expert. A batch with a NaN/Inf, or n outside
   /// [1, MaxBatch], is rejected whole and changes nothing.
-  Status add_batch(const double* X, const double* Y, int n,
-                   BatchReport* report = nullptr) noexcept {
-    BatchReport local;
-    BatchReport& rep = report != nullptr ? *report : local;
-    rep = BatchReport{};
-    rep.experts_before = dp_.count();
-    if (n < 1 || n > MaxBatch) {
-      ++rejected_batches_;
-      return Status::InvalidArgument;
-    }
-    for (int i = 0; i < n * D; ++i)
-      if (!std::isfinite(X[i])) return reject();
-    for (int i = 0; i < n * R; ++i)
-      if (!std::isfinite(Y[i])) return reject();
-    scale_batch(X, Y, n);
-    const Status st = dp_.count() == 0 ? initialise(n, rep) : learn(n, rep);
-    rep.experts_after = dp_.count();
-    if (st == Status::Ok) ++batches_;
-    return st;
-  }
+  Status add_batch(const double* X, const double* Y, int n, BatchReport* report = nullptr) noexcept;
 
   /// Fused prediction at x (data units) with the configured rule, or with `rule`.
   Prediction predict(const double* x) const noexcept { return predict(x, cfg_.fusion); }
-  Prediction predict(const double* x, FusionRule rule) const noexcept {
-    return fused_predict(predictors_, dp_.means(), dp_.count(), rule, cfg_.fusion_nearest,
-                         cfg_.lambda, cfg_.input_offset, inv_scale_, cfg_.mean_function, x);
-  }
+  Prediction predict(const double* x, FusionRule rule) const noexcept;
   /// One expert's prediction at x (data units): for the best-single-expert comparison.
   GpPrediction<R> predict_expert(int k, const double* x) const noexcept {
     const Input xs = scale_input(x);
@@ -188,18 +150,7 @@ class OgpoeModel {
     return p;
   }
 
-  void export_snapshot(Snapshot& s) const noexcept {
-    s.count = dp_.count();
-    s.version = batches_;
-    s.fusion = cfg_.fusion;
-    s.fusion_nearest = cfg_.fusion_nearest;
-    s.lambda = cfg_.lambda;
-    Eigen::Map<Input>{s.offset} = cfg_.input_offset;
-    Eigen::Map<Input>{s.inv_scale} = inv_scale_;
-    s.mean_function = cfg_.mean_function;
-    Eigen::Map<Eigen::Matrix<double, D, K>>{s.means} = dp_.means();
-    for (int k = 0; k < dp_.count(); ++k) s.experts[k] = predictors_[k];
-  }
+  void export_snapshot(Snapshot& s) const noexcept;
 
   int experts() const noexcept { return dp_.count(); }
   const Expert& expert(int k) const noexcept { return experts_[k]; }
@@ -208,177 +159,58 @@ class OgpoeModel {
   /// shared_hyper_after_samples); then shared_hyperparameters() is every updated expert's theta.
   bool hyperparameters_frozen() const noexcept { return hyper_frozen_; }
   const GpHyperparameters<D>& shared_hyperparameters() const noexcept { return shared_hyper_; }
-  long capacity_hits() const noexcept { return capacity_hits_; }
-  long rejected_batches() const noexcept { return rejected_batches_; }
-  long failed_updates() const noexcept { return failed_updates_; }
-  long batches() const noexcept { return batches_; }
-  long samples() const noexcept { return samples_; }
+  std::int64_t capacity_hits() const noexcept { return counters_.capacity_hits; }
+  std::int64_t rejected_batches() const noexcept { return counters_.rejected_batches; }
+  std::int64_t failed_updates() const noexcept { return counters_.failed_updates; }
+  std::int64_t batches() const noexcept { return counters_.batches; }
+  std::int64_t samples() const noexcept { return counters_.samples; }
 
-  // --- Serialisation: versioned header, POD payload, CRC-32 trailer (docs/model.md).
+  // --- Serialisation (docs/model.md): header, explicit little-endian fields, CRC-32 trailer.
   static constexpr std::uint32_t kMagic = 0x4550474fu;  // "OGPE"
-  /// 2: shared-hyperparameter schedule state; 3: ExpertFitOptions::forgetting (the fit options
-  /// are stored as bytes, so their size changed: a version-2 blob is rejected as CorruptData).
-  static constexpr std::uint32_t kVersion = 3;
+  /// 2: shared-hyperparameter schedule state; 3: ExpertFitOptions::forgetting; 4: the portable
+  /// wire format (model/wire.hpp: explicit fields, no padding, validated enums and flags, 64-bit
+  /// counters, only the used cluster means). Older blobs are rejected as CorruptData.
+  static constexpr std::uint32_t kVersion = 4;
 
-  std::size_t serialized_size() const noexcept {
-    Writer w{nullptr, 0, 0};
-    write_all(w);
-    return w.pos + sizeof(std::uint32_t);
-  }
+  std::size_t serialized_size() const noexcept;
   /// Writes the model into buffer; returns the bytes written, 0 when capacity is too small.
-  std::size_t serialize(std::uint8_t* buffer, std::size_t capacity) const noexcept {
-    const std::size_t need = serialized_size();
-    if (buffer == nullptr || capacity < need) return 0;
-    Writer w{buffer, capacity, 0};
-    write_all(w);
-    const std::uint32_t crc = crc32(buffer, w.pos);
-    std::memcpy(buffer + w.pos, &crc, sizeof crc);
-    return need;
-  }
+  std::size_t serialize(std::uint8_t* buffer, std::size_t capacity) const noexcept;
   /// Replaces the model by a serialised one; all-or-nothing (CorruptData / InvalidArgument leave
-  /// the model unchanged). The hybrid mean function is not serialised: it is kept as configured.
-  Status deserialize(const std::uint8_t* buffer, std::size_t size) noexcept {
-    if (buffer == nullptr || size < 8 * sizeof(std::uint32_t) + sizeof(std::uint32_t))
-      return Status::CorruptData;
-    std::uint32_t stored = 0;
-    std::memcpy(&stored, buffer + size - sizeof stored, sizeof stored);
-    if (crc32(buffer, size - sizeof stored) != stored) return Status::CorruptData;
-    Reader r{buffer, size - sizeof stored, 0};
-    std::uint32_t head[7] = {};
-    for (auto& h : head) r.get(h);
-    if (head[0] != kMagic || head[1] != kVersion) return Status::CorruptData;
-    if (head[2] != D || head[3] != M || head[4] != R || head[5] != K || head[6] != MaxBatch)
-      return Status::InvalidArgument;
-    int count = 0;
-    r.get(count);
-    if (count < 0 || count > K || size - sizeof stored != serialized_size_for(count))
-      return Status::CorruptData;
-    r.pos = 7 * sizeof(std::uint32_t);
-    const MeanFunction<D, R> keep_mean = cfg_.mean_function;
-    read_all(r);
-    cfg_.mean_function = keep_mean;
-    inv_scale_ = cfg_.input_scale.cwiseInverse();
-    for (int k = 0; k < dp_.count(); ++k) predictors_[k].load(experts_[k]);
-    return Status::Ok;
-  }
+  /// the model unchanged): the whole blob is parsed and validated before anything is written.
+  /// The hybrid mean function and fusion_nearest are not serialised: they are kept as configured.
+  Status deserialize(const std::uint8_t* buffer, std::size_t size) noexcept;
 
   /// The shared training workspace (exposed for benchmarks).
   ExpertTrainer<D, M, R, MaxBatch>& trainer() noexcept { return trainer_; }
 
  private:
-  struct Writer {
-    std::uint8_t* buf;
-    std::size_t cap;
-    std::size_t pos;
-    template <class T>
-    void put(const T& v) noexcept {
-      if (buf != nullptr) std::memcpy(buf + pos, &v, sizeof v);
-      pos += sizeof v;
-    }
-    template <class Mat>
-    void mat(const Mat& m) noexcept {
-      const std::size_t bytes = sizeof(typename Mat::Scalar) * static_cast<std::size_t>(m.size());
-      if (buf != nullptr) std::memcpy(buf + pos, m.data(), bytes);
-      pos += bytes;
-    }
+  struct Counters {
+    std::int64_t capacity_hits = 0;
+    std::int64_t rejected_batches = 0;
+    std::int64_t failed_updates = 0;
+    std::int64_t batches = 0;
+    std::int64_t samples = 0;
   };
-  struct Reader {
-    const std::uint8_t* buf;
-    std::size_t size;
-    std::size_t pos;
-    template <class T>
-    void get(T& v) noexcept {
-      std::memcpy(&v, buf + pos, sizeof v);
-      pos += sizeof v;
-    }
-    template <class Mat>
-    void mat(Mat& m) noexcept {
-      const std::size_t bytes = sizeof(typename Mat::Scalar) * static_cast<std::size_t>(m.size());
-      std::memcpy(m.data(), buf + pos, bytes);
-      pos += bytes;
-    }
-  };
-
-  // One field list for both directions keeps writer and reader in step.
-  template <class IO, class Self>
-  static void fields(IO& io, Self& s, int count) noexcept {
-    auto f = [&](auto& v) {
-      if constexpr (std::is_same_v<IO, Writer>)
-        io.put(v);
-      else
-        io.get(v);
-    };
-    auto m = [&](auto& v) { io.mat(v); };
-    f(s.cfg_.lambda);
-    f(s.cfg_.rule);
-    f(s.cfg_.fusion);
-    m(s.cfg_.input_offset);
-    m(s.cfg_.input_scale);
-    f(s.cfg_.fit);
-    f(s.fit_);
-    f(s.cfg_.lengthscale_bound_from_lambda);
-    f(s.cfg_.auto_initial_hyperparameters);
-    f(s.cfg_.initial_hyper.kernel.log_sf2);
-    m(s.cfg_.initial_hyper.kernel.log_ell);
-    f(s.cfg_.initial_hyper.log_sn2);
-    f(s.cfg_.shared_hyper_after_samples);
-    f(s.cfg_.frozen_max_iterations);
-    f(s.hyper_frozen_);
-    f(s.frozen_fit_);
-    f(s.shared_hyper_.kernel.log_sf2);
-    m(s.shared_hyper_.kernel.log_ell);
-    f(s.shared_hyper_.log_sn2);
-    f(s.capacity_hits_);
-    f(s.rejected_batches_);
-    f(s.failed_updates_);
-    f(s.batches_);
-    f(s.samples_);
-    m(s.dp_.raw_means());
-    m(s.dp_.raw_samples());
-    for (int k = 0; k < count; ++k) {
-      auto& e = s.experts_[k];
-      f(e.hyper.kernel.log_sf2);
-      m(e.hyper.kernel.log_ell);
-      f(e.hyper.log_sn2);
-      m(e.Z);
-      m(e.P);
-      m(e.H);
-      f(e.const_term);
-      m(e.alpha);
-      m(e.Cvar);
-      m(e.Z_scaled);
-      m(e.Z_scaled_sq);
-      m(e.inverse_lengthscale);
-      f(e.has_posterior);
-      f(e.samples_seen);
-      f(e.last_free_energy);
-    }
-  }
-  void write_all(Writer& w) const noexcept {
-    const std::uint32_t head[7] = {kMagic, kVersion, D, M, R, K, MaxBatch};
-    for (auto h : head) w.put(h);
-    const int count = dp_.count();
-    w.put(count);
-    fields(w, const_cast<OgpoeModel&>(*this), count);
-  }
-  void read_all(Reader& r) noexcept {
-    int count = 0;
-    r.get(count);
-    fields(r, *this, count);
-    dp_.set_count(count);
-  }
-  std::size_t serialized_size_for(int count) const noexcept {
-    // The payload size depends only on the expert count.
-    Writer w{nullptr, 0, 0};
-    const std::uint32_t head[7] = {};
-    for (auto h : head) w.put(h);
-    w.put(count);
-    fields(w, const_cast<OgpoeModel&>(*this), count);
-    return w.pos;
-  }
+  // The serialised fields, one list for every direction (wire::Writer, the validating dry run,
+  // the loading pass): keeps writer and reader in step.
+  struct WriteVisitor;
+  struct LoadVisitor;
+  template <class V>
+  static void visit_scalars(V& v, Config& cfg, ExpertFitOptions& fit, ExpertFitOptions& frozen,
+                            GpHyperparameters<D>& shared, bool& hyper_frozen,
+                            Counters& counters) noexcept;
+  template <class V>
+  static void visit_fit(V& v, ExpertFitOptions& o) noexcept;
+  template <class V>
+  static void visit_hyper(V& v, GpHyperparameters<D>& h) noexcept;
+  template <class V>
+  void visit_clusters(V& v, int count) noexcept;
+  static bool valid_config(const Config& c) noexcept;
+  static bool valid_fit(const ExpertFitOptions& o) noexcept;
+  void write_all(wire::Writer& w) const noexcept;
 
   Status reject() noexcept {
-    ++rejected_batches_;
+    ++counters_.rejected_batches;
     return Status::NonFiniteInput;
   }
 
@@ -392,199 +224,17 @@ class OgpoeModel {
     for (int r = 0; r < R; ++r) mean(r) += m[r];
   }
 
-  template <class TMeans, class TOffset, class TScale>
-  static Prediction fused_predict(const GpPredictor<D, M, R>* predictors, const TMeans& means,
+  static Prediction fused_predict(const GpPredictor<D, M, R>* predictors, const double* means,
                                   int count, FusionRule rule, int nearest, double lambda,
-                                  const TOffset& offset, const TScale& inv_scale,
-                                  const MeanFunction<D, R>& mean_fn, const double* x) noexcept {
-    const Input xs = (Eigen::Map<const Input>(x) - offset).cwiseProduct(inv_scale);
-    ExpertOpinion<R> ops[static_cast<std::size_t>(K)];
-    // Which experts are asked: all, or the `nearest` ones by distance to their cluster mean (an
-    // insertion sort into the first n slots: O(K n), and only n experts pay the O(M^2) predict).
-    // ops[i].squared_distance doubles as the sort key (keeps the real-time stack frame small).
-    int idx[static_cast<std::size_t>(K)];
-    const int n = nearest > 0 && nearest < count ? nearest : count;
-    int used = 0;
-    for (int k = 0; k < count; ++k) {
-      const double d = (means.col(k) - xs).squaredNorm();
-      if (n == count) {
-        idx[used] = k;
-        ops[used++].squared_distance = d;
-        continue;
-      }
-      if (used == n && !(d < ops[n - 1].squared_distance)) continue;
-      int j = used < n ? used++ : n - 1;
-      for (; j > 0 && d < ops[j - 1].squared_distance; --j) {
-        idx[j] = idx[j - 1];
-        ops[j].squared_distance = ops[j - 1].squared_distance;
-      }
-      idx[j] = k;
-      ops[j].squared_distance = d;
-    }
-    for (int i = 0; i < used; ++i) {
-      const GpPrediction<R> p = predictors[idx[i]].predict(xs);
-      ops[i].mean = p.mean;
-      ops[i].latent_variance = p.latent_variance;
-      ops[i].prior_variance = p.prior_variance;
-      ops[i].noise_variance = p.noise_variance;
-    }
-    Prediction out = fuse(ops, used, rule, lambda);
-    if (mean_fn.active()) {
-      double m[static_cast<std::size_t>(R)];
-      mean_fn.evaluate(x, m);
-      for (int r = 0; r < R; ++r) out.mean(r) += m[r];
-    }
-    return out;
-  }
+                                  const double* offset, const double* inv_scale,
+                                  const MeanFunction<D, R>& mean_fn, const double* x) noexcept;
 
-  // Scaled inputs and residual targets (y - m(x)) of the batch.
-  void scale_batch(const double* X, const double* Y, int n) noexcept {
-    for (int i = 0; i < n; ++i) {
-      Xs_.col(i) = scale_input(X + i * D);
-      double m[static_cast<std::size_t>(R)] = {};
-      cfg_.mean_function.evaluate(X + i * D, m);
-      for (int r = 0; r < R; ++r) Ys_(r, i) = Y[i * R + r] - m[r];
-    }
-  }
-
-  void initial_hyperparameters(Expert& e, int n) const noexcept {
-    if (!cfg_.auto_initial_hyperparameters) {
-      e.hyper = cfg_.initial_hyper;
-      return;
-    }
-    // sf2: the batch's target variance; l = lambda (a cluster radius), at most 2 sqrt(D) (a few
-    // typical distances between standardised inputs: a huge lambda, i.e. one expert, must not
-    // start from a constant function); sn2 = sf2 / 100.
-    const Eigen::Matrix<double, R, 1> mu = Ys_.leftCols(n).rowwise().mean();
-    double var = 0.0;
-    for (int i = 0; i < n; ++i) var += (Ys_.col(i) - mu).squaredNorm();
-    var = n > 1 ? var / (static_cast<double>(n - 1) * R) : 1.0;
-    const double sf2 =
-        std::fmin(std::fmax(var, fit_.signal_variance_lower), fit_.signal_variance_upper);
-    e.hyper.kernel.log_sf2 = std::log(sf2);
-    const double radius = std::fmin(cfg_.lambda, 2.0 * std::sqrt(static_cast<double>(D)));
-    const double ell = std::fmin(std::fmax(radius, fit_.lengthscale_lower), fit_.lengthscale_upper);
-    e.hyper.kernel.log_ell.setConstant(std::log(ell));
-    const double sn2 =
-        std::fmin(std::fmax(0.01 * sf2, fit_.noise_variance_lower), fit_.noise_variance_upper);
-    e.hyper.log_sn2 = std::log(sn2);
-  }
-
-  Status initialise(int n, BatchReport& rep) noexcept {
-    Expert& e = experts_[0];
-    e = Expert{};
-    initial_hyperparameters(e, n);
-    ExpertFitOptions first = fit_;
-    if (has_initial_Z_) {
-      e.Z = initial_Z_;
-      first.keep_initial_inducing = true;
-    }
-    ExpertUpdateReport ur;
-    const Status st = trainer_.update(e, Xs_.data(), Ys_.data(), n, first, &ur);
-    if (st != Status::Ok) {
-      ++failed_updates_;
-      rep.failed_updates = 1;
-      return st;
-    }
-    const int k = dp_.open(Xs_.col(0));
-    dp_.absorb(k, Xs_.leftCols(n).rowwise().sum(), n);  // mu_1 = mean of the initial samples
-    predictors_[0].load(e);
-    samples_ += n;
-    rep.experts_updated = 1;
-    rep.iterations = ur.iterations;
-    rep.evaluations = ur.evaluations;
-    rep.free_energy = ur.free_energy;
-    return Status::Ok;
-  }
-
-  Status learn(int n, BatchReport& rep) noexcept {
-    if (cfg_.shared_hyper_after_samples > 0 && !hyper_frozen_ &&
-        samples_ >= cfg_.shared_hyper_after_samples)
-      freeze_shared_hyperparameters();
-    const ExpertFitOptions& options = hyper_frozen_ ? frozen_fit_ : fit_;
-    const int existing = dp_.count();
-    // 1. Partition (eq. 7): means are fixed during the batch; new clusters start at their sample.
-    for (int i = 0; i < n; ++i) {
-      double d2 = 0.0;
-      int k = dp_.nearest(Xs_.col(i), d2);
-      if (dp_.opens_cluster(d2, cfg_.lambda, cfg_.rule)) {
-        const int limit = cfg_.max_experts > 0 && cfg_.max_experts < K ? cfg_.max_experts : K;
-        const int opened = dp_.count() < limit ? dp_.open(Xs_.col(i)) : -1;
-        if (opened >= 0) {
-          // Start from the nearest pre-existing expert's posterior (Section III-A).
-          double pd = 0.0;
-          const int parent = nearest_among(Xs_.col(i), existing, pd);
-          experts_[opened] = experts_[parent];
-          k = opened;
-        } else {
-          ++capacity_hits_;
-          ++rep.capacity_hits;
-        }
-      }
-      assign_[i] = k;
-    }
-    // 2. Train every expert that received samples, on its own samples.
-    Status first_failure = Status::Ok;
-    for (int k = 0; k < dp_.count(); ++k) {
-      int m = 0;
-      Input sum = Input::Zero();
-      for (int i = 0; i < n; ++i) {
-        if (assign_[i] != k) continue;
-        Xb_.col(m) = Xs_.col(i);
-        Yb_.col(m) = Ys_.col(i);
-        sum += Xs_.col(i);
-        ++m;
-      }
-      if (m == 0) continue;
-      ExpertUpdateReport ur;
-      const GpHyperparameters<D> before = experts_[k].hyper;
-      if (hyper_frozen_) experts_[k].hyper = shared_hyper_;
-      const Status st = trainer_.update(experts_[k], Xb_.data(), Yb_.data(), m, options, &ur);
-      if (st != Status::Ok) experts_[k].hyper = before;  // a failed update changes nothing
-      ++rep.experts_updated;
-      rep.iterations += ur.iterations;
-      rep.evaluations += ur.evaluations;
-      if (st != Status::Ok) {
-        ++failed_updates_;
-        ++rep.failed_updates;
-        if (first_failure == Status::Ok) first_failure = st;
-      } else {
-        rep.free_energy += ur.free_energy;
-      }
-      predictors_[k].load(experts_[k]);
-      // 3. Running mean over every sample the cluster received (a new cluster has 0 so far).
-      dp_.absorb(k, sum, m);
-    }
-    samples_ += n;
-    return first_failure;
-  }
-
-  // End of the warm-up: theta of the expert with the most samples becomes everyone's. It is
-  // installed in an expert at that expert's next update (until then its cache, which predicts,
-  // stays consistent with the theta it was computed with).
-  void freeze_shared_hyperparameters() noexcept {
-    int best = 0;
-    for (int k = 1; k < dp_.count(); ++k)
-      if (experts_[k].samples_seen > experts_[best].samples_seen) best = k;
-    shared_hyper_ = experts_[best].hyper;
-    frozen_fit_ = fit_;
-    frozen_fit_.freeze_hyperparameters = true;
-    frozen_fit_.max_iterations = cfg_.frozen_max_iterations;
-    hyper_frozen_ = true;
-  }
-
-  int nearest_among(const Input& x, int count, double& d2) const noexcept {
-    int best = 0;
-    d2 = (dp_.mean(0) - x).squaredNorm();
-    for (int k = 1; k < count; ++k) {
-      const double d = (dp_.mean(k) - x).squaredNorm();
-      if (d < d2) {
-        d2 = d;
-        best = k;
-      }
-    }
-    return best;
-  }
+  void scale_batch(const double* X, const double* Y, int n) noexcept;
+  void initial_hyperparameters(Expert& e, int n) const noexcept;
+  Status initialise(int n, BatchReport& rep) noexcept;
+  Status learn(int n, BatchReport& rep) noexcept;
+  void freeze_shared_hyperparameters() noexcept;
+  int nearest_among(const Input& x, int count, double& d2) const noexcept;
 
   Config cfg_;
   ExpertFitOptions fit_;
@@ -601,11 +251,275 @@ class OgpoeModel {
   int assign_[static_cast<std::size_t>(MaxBatch)] = {};
   Eigen::Matrix<double, D, M> initial_Z_ = Eigen::Matrix<double, D, M>::Zero();
   bool has_initial_Z_ = false;
-  long capacity_hits_ = 0;
-  long rejected_batches_ = 0;
-  long failed_updates_ = 0;
-  long batches_ = 0;
-  long samples_ = 0;
+  Counters counters_;
 };
 
+// --- Out-of-line members (not implicitly inline): `extern template class OgpoeModel<...>` in
+// ogpoe/precompiled.hpp keeps the shipped shapes out of every other translation unit.
+
+template <int D, int M, int R, int K, int MaxBatch>
+Status OgpoeModel<D, M, R, K, MaxBatch>::configure(const Config& c) noexcept {
+  if (dp_.count() > 0 || !valid_config(c)) return Status::InvalidArgument;
+  ExpertFitOptions fit = c.fit;
+  if (c.lengthscale_bound_from_lambda)
+    fit.lengthscale_upper = std::fmin(fit.lengthscale_upper, 2.0 * c.lambda);
+  if (!(fit.lengthscale_lower < fit.lengthscale_upper)) return Status::InvalidArgument;
+  cfg_ = c;
+  fit_ = fit;
+  inv_scale_ = c.input_scale.cwiseInverse();
+  return Status::Ok;
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+Status OgpoeModel<D, M, R, K, MaxBatch>::add_batch(const double* X, const double* Y, int n,
+                                                   BatchReport* report) noexcept {
+  BatchReport local;
+  BatchReport& rep = report != nullptr ? *report : local;
+  rep = BatchReport{};
+  rep.experts_before = dp_.count();
+  if (n < 1 || n > MaxBatch) {
+    ++counters_.rejected_batches;
+    return Status::InvalidArgument;
+  }
+  for (int i = 0; i < n * D; ++i)
+    if (!std::isfinite(X[i])) return reject();
+  for (int i = 0; i < n * R; ++i)
+    if (!std::isfinite(Y[i])) return reject();
+  scale_batch(X, Y, n);
+  const Status st = dp_.count() == 0 ? initialise(n, rep) : learn(n, rep);
+  rep.experts_after = dp_.count();
+  if (st == Status::Ok) ++counters_.batches;
+  return st;
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+typename OgpoeModel<D, M, R, K, MaxBatch>::Prediction OgpoeModel<D, M, R, K, MaxBatch>::predict(
+    const double* x, FusionRule rule) const noexcept {
+  return fused_predict(predictors_, dp_.means().data(), dp_.count(), rule, cfg_.fusion_nearest,
+                       cfg_.lambda, cfg_.input_offset.data(), inv_scale_.data(), cfg_.mean_function,
+                       x);
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::export_snapshot(Snapshot& s) const noexcept {
+  s.count = dp_.count();
+  s.version = counters_.batches;
+  s.fusion = cfg_.fusion;
+  s.fusion_nearest = cfg_.fusion_nearest;
+  s.lambda = cfg_.lambda;
+  Eigen::Map<Input>{s.offset} = cfg_.input_offset;
+  Eigen::Map<Input>{s.inv_scale} = inv_scale_;
+  s.mean_function = cfg_.mean_function;
+  Eigen::Map<Eigen::Matrix<double, D, K>>{s.means} = dp_.means();
+  for (int k = 0; k < dp_.count(); ++k) s.experts[k] = predictors_[k];
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+typename OgpoeModel<D, M, R, K, MaxBatch>::Prediction
+OgpoeModel<D, M, R, K, MaxBatch>::fused_predict(
+    const GpPredictor<D, M, R>* predictors, const double* means_data, int count, FusionRule rule,
+    int nearest, double lambda, const double* offset_data, const double* inv_scale_data,
+    const MeanFunction<D, R>& mean_fn, const double* x) noexcept {
+  const Eigen::Map<const Eigen::Matrix<double, D, K>> means(means_data);
+  const Eigen::Map<const Input> offset(offset_data);
+  const Eigen::Map<const Input> inv_scale(inv_scale_data);
+  const Input xs = (Eigen::Map<const Input>(x) - offset).cwiseProduct(inv_scale);
+  ExpertOpinion<R> ops[static_cast<std::size_t>(K)];
+  // Which experts are asked: all, or the `nearest` ones by distance to their cluster mean (an
+  // insertion sort into the first n slots: O(K n), and only n experts pay the O(M^2) predict).
+  // ops[i].squared_distance doubles as the sort key (keeps the real-time stack frame small).
+  int idx[static_cast<std::size_t>(K)];
+  const int n = nearest > 0 && nearest < count ? nearest : count;
+  int used = 0;
+  for (int k = 0; k < count; ++k) {
+    const double d = (means.col(k) - xs).squaredNorm();
+    if (n == count) {
+      idx[used] = k;
+      ops[used++].squared_distance = d;
+      continue;
+    }
+    if (used == n && !(d < ops[n - 1].squared_distance)) continue;
+    int j = used < n ? used++ : n - 1;
+    for (; j > 0 && d < ops[j - 1].squared_distance; --j) {
+      idx[j] = idx[j - 1];
+      ops[j].squared_distance = ops[j - 1].squared_distance;
+    }
+    idx[j] = k;
+    ops[j].squared_distance = d;
+  }
+  for (int i = 0; i < used; ++i) {
+    const GpPrediction<R> p = predictors[idx[i]].predict(xs);
+    ops[i].mean = p.mean;
+    ops[i].latent_variance = p.latent_variance;
+    ops[i].prior_variance = p.prior_variance;
+    ops[i].noise_variance = p.noise_variance;
+  }
+  Prediction out = fuse(ops, used, rule, lambda);
+  if (mean_fn.active()) {
+    double m[static_cast<std::size_t>(R)];
+    mean_fn.evaluate(x, m);
+    for (int r = 0; r < R; ++r) out.mean(r) += m[r];
+  }
+  return out;
+}
+
+// Scaled inputs and residual targets (y - m(x)) of the batch.
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::scale_batch(const double* X, const double* Y,
+                                                   int n) noexcept {
+  for (int i = 0; i < n; ++i) {
+    Xs_.col(i) = scale_input(X + i * D);
+    double m[static_cast<std::size_t>(R)] = {};
+    cfg_.mean_function.evaluate(X + i * D, m);
+    for (int r = 0; r < R; ++r) Ys_(r, i) = Y[i * R + r] - m[r];
+  }
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::initial_hyperparameters(Expert& e, int n) const noexcept {
+  if (!cfg_.auto_initial_hyperparameters) {
+    e.hyper = cfg_.initial_hyper;
+    return;
+  }
+  // sf2: the batch's target variance; l = lambda (a cluster radius), at most 2 sqrt(D) (a few
+  // typical distances between standardised inputs: a huge lambda, i.e. one expert, must not
+  // start from a constant function); sn2 = sf2 / 100.
+  const Eigen::Matrix<double, R, 1> mu = Ys_.leftCols(n).rowwise().mean();
+  double var = 0.0;
+  for (int i = 0; i < n; ++i) var += (Ys_.col(i) - mu).squaredNorm();
+  var = n > 1 ? var / (static_cast<double>(n - 1) * R) : 1.0;
+  const double sf2 =
+      std::fmin(std::fmax(var, fit_.signal_variance_lower), fit_.signal_variance_upper);
+  e.hyper.kernel.log_sf2 = std::log(sf2);
+  const double radius = std::fmin(cfg_.lambda, 2.0 * std::sqrt(static_cast<double>(D)));
+  const double ell = std::fmin(std::fmax(radius, fit_.lengthscale_lower), fit_.lengthscale_upper);
+  e.hyper.kernel.log_ell.setConstant(std::log(ell));
+  const double sn2 =
+      std::fmin(std::fmax(0.01 * sf2, fit_.noise_variance_lower), fit_.noise_variance_upper);
+  e.hyper.log_sn2 = std::log(sn2);
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+Status OgpoeModel<D, M, R, K, MaxBatch>::initialise(int n, BatchReport& rep) noexcept {
+  Expert& e = experts_[0];
+  e = Expert{};
+  initial_hyperparameters(e, n);
+  ExpertFitOptions first = fit_;
+  if (has_initial_Z_) {
+    e.Z = initial_Z_;
+    first.keep_initial_inducing = true;
+  }
+  ExpertUpdateReport ur;
+  const Status st = trainer_.update(e, Xs_.data(), Ys_.data(), n, first, &ur);
+  if (st != Status::Ok) {
+    ++counters_.failed_updates;
+    rep.failed_updates = 1;
+    return st;
+  }
+  const int k = dp_.open(Xs_.col(0));
+  dp_.absorb(k, Xs_.leftCols(n).rowwise().sum(), n);  // mu_1 = mean of the initial samples
+  predictors_[0].load(e);
+  counters_.samples += n;
+  rep.experts_updated = 1;
+  rep.iterations = ur.iterations;
+  rep.evaluations = ur.evaluations;
+  rep.free_energy = ur.free_energy;
+  return Status::Ok;
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+Status OgpoeModel<D, M, R, K, MaxBatch>::learn(int n, BatchReport& rep) noexcept {
+  if (cfg_.shared_hyper_after_samples > 0 && !hyper_frozen_ &&
+      counters_.samples >= cfg_.shared_hyper_after_samples)
+    freeze_shared_hyperparameters();
+  const ExpertFitOptions& options = hyper_frozen_ ? frozen_fit_ : fit_;
+  const int existing = dp_.count();
+  // 1. Partition (eq. 7): means are fixed during the batch; new clusters start at their sample.
+  for (int i = 0; i < n; ++i) {
+    double d2 = 0.0;
+    int k = dp_.nearest(Xs_.col(i), d2);
+    if (dp_.opens_cluster(d2, cfg_.lambda, cfg_.rule)) {
+      const int limit = cfg_.max_experts > 0 && cfg_.max_experts < K ? cfg_.max_experts : K;
+      const int opened = dp_.count() < limit ? dp_.open(Xs_.col(i)) : -1;
+      if (opened >= 0) {
+        // Start from the nearest pre-existing expert's posterior (Section III-A).
+        double pd = 0.0;
+        const int parent = nearest_among(Xs_.col(i), existing, pd);
+        experts_[opened] = experts_[parent];
+        k = opened;
+      } else {
+        ++counters_.capacity_hits;
+        ++rep.capacity_hits;
+      }
+    }
+    assign_[i] = k;
+  }
+  // 2. Train every expert that received samples, on its own samples.
+  Status first_failure = Status::Ok;
+  for (int k = 0; k < dp_.count(); ++k) {
+    int m = 0;
+    Input sum = Input::Zero();
+    for (int i = 0; i < n; ++i) {
+      if (assign_[i] != k) continue;
+      Xb_.col(m) = Xs_.col(i);
+      Yb_.col(m) = Ys_.col(i);
+      sum += Xs_.col(i);
+      ++m;
+    }
+    if (m == 0) continue;
+    ExpertUpdateReport ur;
+    const GpHyperparameters<D> before = experts_[k].hyper;
+    if (hyper_frozen_) experts_[k].hyper = shared_hyper_;
+    const Status st = trainer_.update(experts_[k], Xb_.data(), Yb_.data(), m, options, &ur);
+    if (st != Status::Ok) experts_[k].hyper = before;  // a failed update changes nothing
+    ++rep.experts_updated;
+    rep.iterations += ur.iterations;
+    rep.evaluations += ur.evaluations;
+    if (st != Status::Ok) {
+      ++counters_.failed_updates;
+      ++rep.failed_updates;
+      if (first_failure == Status::Ok) first_failure = st;
+    } else {
+      rep.free_energy += ur.free_energy;
+    }
+    predictors_[k].load(experts_[k]);
+    // 3. Running mean over every sample the cluster received (a new cluster has 0 so far).
+    dp_.absorb(k, sum, m);
+  }
+  counters_.samples += n;
+  return first_failure;
+}
+
+// End of the warm-up: theta of the expert with the most samples becomes everyone's. It is
+// installed in an expert at that expert's next update (until then its cache, which predicts,
+// stays consistent with the theta it was computed with).
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::freeze_shared_hyperparameters() noexcept {
+  int best = 0;
+  for (int k = 1; k < dp_.count(); ++k)
+    if (experts_[k].samples_seen > experts_[best].samples_seen) best = k;
+  shared_hyper_ = experts_[best].hyper;
+  frozen_fit_ = fit_;
+  frozen_fit_.freeze_hyperparameters = true;
+  frozen_fit_.max_iterations = cfg_.frozen_max_iterations;
+  hyper_frozen_ = true;
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+int OgpoeModel<D, M, R, K, MaxBatch>::nearest_among(const Input& x, int count,
+                                                    double& d2) const noexcept {
+  int best = 0;
+  d2 = (dp_.mean(0) - x).squaredNorm();
+  for (int k = 1; k < count; ++k) {
+    const double d = (dp_.mean(k) - x).squaredNorm();
+    if (d < d2) {
+      d2 = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
 }  // namespace ogpoe
+
+#include "ogpoe/model/model_serialization.hpp"

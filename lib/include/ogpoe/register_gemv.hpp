@@ -43,7 +43,7 @@ inline void gemv_registers(const double* A, const double* x, double* y) noexcept
     constexpr int kFull = Rows / L;
     constexpr int kTail = Rows - L * kFull;
     constexpr int kVectors = kFull + (kTail > 0 ? 1 : 0);
-    Vec acc[kVectors];
+    Vec acc[static_cast<std::size_t>(kVectors)];
     for (int p = 0; p < kVectors; ++p) acc[p] = Vec{};
     for (int j = 0; j < Cols; ++j) {
       Vec b;

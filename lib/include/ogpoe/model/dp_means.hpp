@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <limits>
 
 namespace ogpoe {
@@ -52,7 +53,7 @@ class DpMeans {
   }
 
   /// Running-mean update with `m` new samples whose sum is `sum` (after a batch).
-  void absorb(int k, const Point& sum, long m) noexcept {
+  void absorb(int k, const Point& sum, std::int64_t m) noexcept {
     if (m <= 0) return;
     const double total = static_cast<double>(samples_(k) + m);
     means_.col(k) = (static_cast<double>(samples_(k)) * means_.col(k) + sum) / total;
@@ -62,17 +63,17 @@ class DpMeans {
   int count() const noexcept { return count_; }
   static constexpr int capacity() noexcept { return K; }
   const Point mean(int k) const noexcept { return means_.col(k); }
-  long samples(int k) const noexcept { return samples_(k); }
+  std::int64_t samples(int k) const noexcept { return samples_(k); }
   const Eigen::Matrix<double, D, K>& means() const noexcept { return means_; }
 
   // Raw access for serialisation.
   Eigen::Matrix<double, D, K>& raw_means() noexcept { return means_; }
-  Eigen::Matrix<long, K, 1>& raw_samples() noexcept { return samples_; }
+  Eigen::Matrix<std::int64_t, K, 1>& raw_samples() noexcept { return samples_; }
   void set_count(int c) noexcept { count_ = c; }
 
  private:
   Eigen::Matrix<double, D, K> means_ = Eigen::Matrix<double, D, K>::Zero();
-  Eigen::Matrix<long, K, 1> samples_ = Eigen::Matrix<long, K, 1>::Zero();
+  Eigen::Matrix<std::int64_t, K, 1> samples_ = Eigen::Matrix<std::int64_t, K, 1>::Zero();
   int count_ = 0;
 };
 

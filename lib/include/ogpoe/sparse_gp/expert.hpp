@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 
 #include "ogpoe/sparse_gp/predictor.hpp"
 #include "ogpoe/sparse_gp/types.hpp"
@@ -42,7 +43,7 @@ class SparseGpExpert {
 
   MeanFunction<D, R> mean_function;  ///< hybrid mode (not serialised: re-attach after a load)
   bool has_posterior = false;
-  long samples_seen = 0;
+  std::int64_t samples_seen = 0;
   double last_free_energy = 0.0;
 
   /// Prediction at x: O(M D + M^2 + M R), no solve, no heap (eqs. P1-P3).

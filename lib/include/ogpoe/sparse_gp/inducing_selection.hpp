@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstddef>
 
 #include "ogpoe/se_ard_kernel.hpp"
 
@@ -40,11 +41,12 @@ class InducingSelector {
       taken_(best) = 1;
       Z.col(picked) = candidates.col(best);
       const double inv_pivot = 1.0 / std::sqrt(best_var);
+      auto L = Eigen::Map<Eigen::Matrix<double, M, MaxCandidates>, Eigen::Aligned16>(factor_);
       for (int i = 0; i < count; ++i) {
         double v = kernel(candidates.col(best), candidates.col(i));
-        for (int j = 0; j < picked; ++j) v -= L_(j, best) * L_(j, i);
-        L_(picked, i) = v * inv_pivot;
-        residual_(i) -= L_(picked, i) * L_(picked, i);
+        for (int j = 0; j < picked; ++j) v -= L(j, best) * L(j, i);
+        L(picked, i) = v * inv_pivot;
+        residual_(i) -= L(picked, i) * L(picked, i);
       }
     }
     const Eigen::Matrix<double, D, 1> ell = kernel.log_ell.array().exp().matrix();
@@ -58,7 +60,9 @@ class InducingSelector {
   }
 
  private:
-  Eigen::Matrix<double, M, MaxCandidates> L_;
+  // The partial Cholesky factor L (M x MaxCandidates, column-major) as a plain array: at M = 70
+  // and 270 candidates it is 151 KB, above the size Eigen accepts for a fixed-size object.
+  alignas(16) double factor_[static_cast<std::size_t>(M) * static_cast<std::size_t>(MaxCandidates)];
   Eigen::Matrix<double, MaxCandidates, 1> residual_;
   Eigen::Matrix<int, MaxCandidates, 1> taken_;
 };

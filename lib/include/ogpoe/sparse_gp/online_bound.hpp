@@ -103,163 +103,18 @@ class OnlineBound {
   /// triangular factors enter through triangular products: about 8.2 M^3 + 2 M^2 n + 6 M^2 D +
   /// 2 M n D multiply-adds with the gradient, less without it.
   bool evaluate(const GpHyperparameters<D>& theta, const MatDM& Z, double jitter_relative,
-                double& F, Gradient* grad) noexcept {
-    using Eigen::Lower;
-    using Eigen::StrictlyUpper;
-    using Eigen::Upper;
-    const SeArdKernel<D>& kern = theta.kernel;
-    const double sf2 = kern.signal_variance();
-    const double sn2 = theta.noise_variance();
-    const double isn2 = 1.0 / sn2;
-    const double isn = std::sqrt(isn2);
-    const double n = static_cast<double>(n_);
-    constexpr double Rd = static_cast<double>(R);
-    constexpr double kLog2Pi = 1.8378770664093453;
-    // The batch: the first n_ columns (rows of Y). Blocks of fixed-size storage keep a fixed
-    // maximum size, so Eigen's products use static workspaces (no heap).
-    const auto X = X_.leftCols(n_);
-    const auto Y = Yt_.topRows(n_);
-    auto Kbf = Kbf_.leftCols(n_);
-    auto Psif = Psif_.leftCols(n_);
-
-    // B1: K_bb + jitter, its Cholesky factor and inverse factor (lower triangular).
-    kern.cross(Z, Z, Kbb_);
-    Kbb_.diagonal().array() += jitter_relative * sf2;
-    Lb_ = Kbb_;
-    if (!cholesky_in_place(Lb_)) return false;
-    Lbinv_.setIdentity();
-    Lb_.template triangularView<Lower>().solveInPlace(Lbinv_);
-
-    // B2: Psi_f = L_b^-1 K_bf / sn, G = Psi_f Psi_f' (+ Psi_a P_a Psi_a').
-    kern.cross(Z, X, Kbf);
-    Psif.noalias() = Lbinv_.template triangularView<Lower>() * Kbf;
-    Psif *= isn;
-    // Symmetric rank-n update: half the work of the general product.
-    Gf_.setZero();
-    Gf_.template selfadjointView<Lower>().rankUpdate(Psif);
-    Gf_.template triangularView<StrictlyUpper>() = Gf_.transpose();
-    G_ = Gf_;
-    C_.noalias() = isn2 * (Kbf * Y);  // B3: c = K_bf Y / sn2 + K_ba H_a
-    if (has_old_) {
-      kern.cross(Z, Za_, Kba_);
-      Psia_.noalias() = Lbinv_.template triangularView<Lower>() * Kba_;
-      PsiaP_.noalias() = Psia_ * Pa_;
-      G_.noalias() += PsiaP_ * Psia_.transpose();
-      C_.noalias() += Kba_ * Ha_;
-    }
-    // B4: A' = I + G = L_b^-1 A L_b^-T, L_D = chol(A'), u = L_D^-1 L_b^-1 c.
-    LD_ = G_;
-    LD_.diagonal().array() += 1.0;
-    if (!cholesky_in_place(LD_)) return false;
-    LDinv_.setIdentity();
-    LD_.template triangularView<Lower>().solveInPlace(LDinv_);
-    tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
-    u_.noalias() = LDinv_.template triangularView<Lower>() * tmpMR_;
-
-    // B5: the bound.
-    const double log_det_LD = LD_.diagonal().array().log().sum();
-    const double yy = Y.squaredNorm();
-    const double trace_Gf = Gf_.trace();
-    F = -0.5 * n * Rd * (kLog2Pi + theta.log_sn2) - 0.5 * isn2 * yy - Rd * log_det_LD +
-        0.5 * u_.squaredNorm() - 0.5 * Rd * isn2 * n * sf2 + 0.5 * Rd * trace_Gf;
-    if (has_old_) {
-      kern.cross(Za_, Za_, Kaa_);
-      Kaa_.diagonal().array() += jitter_relative * sf2;
-      // tr(P_a Q_aa) with Q_aa = Psi_a' Psi_a: by cyclicity tr(Psi_a P_a Psi_a') = <Psi_a P_a,
-      // Psi_a>.
-      const double trace_PaQaa = PsiaP_.cwiseProduct(Psia_).sum();
-      F += -0.5 * Rd * (Pa_.cwiseProduct(Kaa_).sum() - trace_PaQaa) + const_a_;
-    }
-    if (!std::isfinite(F)) return false;
-    if (grad == nullptr) return true;
-
-    // Posterior quantities (the gradient's building blocks); leaves tmpMM_ = I - A'^-1.
-    alpha_and_cvar(alpha_, Cvar_);
-
-    // G1: dF/dK_bb = R/2 (Cvar - P_new) - 1/2 alpha alpha', with
-    // Cvar - P_new = L_b^-T (I - A'^-1 - G) L_b^-1 (B6): one sandwich instead of two.
-    tmpMM_ -= G_;
-    sandwich(tmpMM_, Kbb_bar_);
-    Kbb_bar_ *= 0.5 * Rd;
-    Kbb_bar_.noalias() -= 0.5 * alpha_ * alpha_.transpose();
-    // G2: residual E = Y - K_fb alpha; dF/dK_bf = (R Cvar K_bf + alpha E') / sn2.
-    auto resid = resid_.topRows(n_);
-    auto Kbf_bar = Kbf_bar_.leftCols(n_);
-    resid = Y;
-    resid.noalias() -= Kbf.transpose() * alpha_;
-    Kbf_bar.noalias() = Rd * (Cvar_ * Kbf);
-    Kbf_bar.noalias() += alpha_ * resid.transpose();
-    Kbf_bar *= isn2;
-
-    grad->log_sf2 = 0.0;
-    grad->log_ell.setZero();
-    grad->Z.setZero();
-    Eigen::MatrixBase<MatDM>* gZ = &grad->Z;
-    Eigen::MatrixBase<MatDM>* no_dm = nullptr;
-    // K_bb = k(Z, Z): its symmetric adjoint (K5) gives dF/dZ from both arguments at once.
-    kern.self_adjoint(Z, Kbb_, Kbb_bar_, grad->log_sf2, grad->log_ell, gZ);
-    kern.cross_adjoint(Z, X, Kbf, Kbf_bar, grad->log_sf2, grad->log_ell, gZ,
-                       static_cast<Eigen::MatrixBase<MatDN>*>(nullptr));
-    // G3: the diagonal k_ff = sf2 enters through -R/(2 sn2) n sf2.
-    grad->log_sf2 += -0.5 * Rd * isn2 * n * sf2;
-    if (has_old_) {
-      // G4: dF/dK_ba = R Cvar K_ba P_a + alpha (H_a - P_a K_ab alpha)'; K_ba P_a = L_b Psi_a P_a.
-      KbaP_.noalias() = Lb_.template triangularView<Lower>() * PsiaP_;
-      Kba_bar_.noalias() = Rd * (Cvar_ * KbaP_);
-      tmpMR_ = Ha_;
-      tmpMR_.noalias() -= KbaP_.transpose() * alpha_;
-      Kba_bar_.noalias() += alpha_ * tmpMR_.transpose();
-      kern.cross_adjoint(Z, Za_, Kba_, Kba_bar_, grad->log_sf2, grad->log_ell, gZ, no_dm);
-      // G5: dF/dK_aa = -R/2 P_a (theta only: Z_a is fixed).
-      tmpMM_ = -0.5 * Rd * Pa_;
-      kern.self_adjoint(Za_, Kaa_, tmpMM_, grad->log_sf2, grad->log_ell, no_dm);
-    }
-    // G6: dF/dlog sn2 = sn2 dF/dsn2.
-    const double dF_dsn2 = -0.5 * n * Rd * isn2 + 0.5 * isn2 * isn2 * resid.squaredNorm() +
-                           0.5 * Rd * isn2 * (Apinv_.cwiseProduct(Gf_).sum() - trace_Gf) +
-                           0.5 * Rd * isn2 * isn2 * n * sf2;
-    grad->log_sn2 = sn2 * dF_dsn2;
-    return std::isfinite(grad->log_sf2) && std::isfinite(grad->log_sn2) &&
-           grad->log_ell.allFinite() && grad->Z.allFinite();
-  }
+                double& F, Gradient* grad) noexcept;
 
   /// The posterior of the last successful evaluate() (with or without the gradient). Uses the
   /// object's workspace (not the stack: M x M temporaries would make a large worker frame).
-  void posterior(Posterior& out) noexcept {
-    using Eigen::Lower;
-    using Eigen::Upper;
-    // S^-1 - K^-1 = L_b^-T G L_b^-1                                                         (B6)
-    sandwich(G_, out.P);
-    tmpMM_ = out.P.transpose();
-    out.P += tmpMM_;
-    out.P *= 0.5;
-    tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
-    out.H.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (B7)
-    out.const_term = static_cast<double>(R) * LD_.diagonal().array().log().sum() -
-                     0.5 * u_.squaredNorm();  // (B8)
-    alpha_and_cvar(out.alpha, out.Cvar);
-    tmpMM_ = out.Cvar.transpose();
-    out.Cvar += tmpMM_;
-    out.Cvar *= 0.5;
-  }
+  void posterior(Posterior& out) noexcept;
 
  private:
   /// alpha = A^-1 c (P1), A'^-1 into Apinv_, Cvar = L_b^-T (I - A'^-1) L_b^-1 = K^-1 - A^-1 (P2);
   /// leaves tmpMM_ = I - A'^-1 (G1 continues from it).
-  void alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept {
-    using Eigen::Upper;
-    tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
-    alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;
-    Apinv_.noalias() = LDinv_.transpose().template triangularView<Upper>() * LDinv_;
-    tmpMM_ = MatMM::Identity() - Apinv_;
-    sandwich(tmpMM_, Cvar);
-  }
-
+  void alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept;
   /// out = L_b^-T T L_b^-1 with triangular products (half the work of two general products).
-  void sandwich(const MatMM& T, MatMM& out) noexcept {
-    tmpMM2_.noalias() = T * Lbinv_.template triangularView<Eigen::Lower>();
-    out.noalias() = Lbinv_.transpose().template triangularView<Eigen::Upper>() * tmpMM2_;
-  }
+  void sandwich(const MatMM& T, MatMM& out) noexcept;
 
   MatDN X_ = MatDN::Zero();
   MatNR Yt_ = MatNR::Zero();
@@ -276,5 +131,165 @@ class OnlineBound {
   MatMR C_, u_, alpha_, tmpMR_;
   MatNR resid_;
 };
+
+// Out of line (not implicitly inline): `extern template class OnlineBound<...>` in
+// ogpoe/precompiled.hpp then keeps the shipped shapes out of every other translation unit.
+template <int D, int M, int R, int MaxN>
+bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, const MatDM& Z,
+                                          double jitter_relative, double& F,
+                                          Gradient* grad) noexcept {
+  using Eigen::Lower;
+  using Eigen::StrictlyUpper;
+  using Eigen::Upper;
+  const SeArdKernel<D>& kern = theta.kernel;
+  const double sf2 = kern.signal_variance();
+  const double sn2 = theta.noise_variance();
+  const double isn2 = 1.0 / sn2;
+  const double isn = std::sqrt(isn2);
+  const double n = static_cast<double>(n_);
+  constexpr double Rd = static_cast<double>(R);
+  constexpr double kLog2Pi = 1.8378770664093453;
+  // The batch: the first n_ columns (rows of Y). Blocks of fixed-size storage keep a fixed
+  // maximum size, so Eigen's products use static workspaces (no heap).
+  const auto X = X_.leftCols(n_);
+  const auto Y = Yt_.topRows(n_);
+  auto Kbf = Kbf_.leftCols(n_);
+  auto Psif = Psif_.leftCols(n_);
+
+  // B1: K_bb + jitter, its Cholesky factor and inverse factor (lower triangular).
+  kern.cross(Z, Z, Kbb_);
+  Kbb_.diagonal().array() += jitter_relative * sf2;
+  Lb_ = Kbb_;
+  if (!cholesky_in_place(Lb_)) return false;
+  Lbinv_.setIdentity();
+  Lb_.template triangularView<Lower>().solveInPlace(Lbinv_);
+
+  // B2: Psi_f = L_b^-1 K_bf / sn, G = Psi_f Psi_f' (+ Psi_a P_a Psi_a').
+  kern.cross(Z, X, Kbf);
+  Psif.noalias() = Lbinv_.template triangularView<Lower>() * Kbf;
+  Psif *= isn;
+  // Symmetric rank-n update: half the work of the general product.
+  Gf_.setZero();
+  Gf_.template selfadjointView<Lower>().rankUpdate(Psif);
+  Gf_.template triangularView<StrictlyUpper>() = Gf_.transpose();
+  G_ = Gf_;
+  C_.noalias() = isn2 * (Kbf * Y);  // B3: c = K_bf Y / sn2 + K_ba H_a
+  if (has_old_) {
+    kern.cross(Z, Za_, Kba_);
+    Psia_.noalias() = Lbinv_.template triangularView<Lower>() * Kba_;
+    PsiaP_.noalias() = Psia_ * Pa_;
+    G_.noalias() += PsiaP_ * Psia_.transpose();
+    C_.noalias() += Kba_ * Ha_;
+  }
+  // B4: A' = I + G = L_b^-1 A L_b^-T, L_D = chol(A'), u = L_D^-1 L_b^-1 c.
+  LD_ = G_;
+  LD_.diagonal().array() += 1.0;
+  if (!cholesky_in_place(LD_)) return false;
+  LDinv_.setIdentity();
+  LD_.template triangularView<Lower>().solveInPlace(LDinv_);
+  tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
+  u_.noalias() = LDinv_.template triangularView<Lower>() * tmpMR_;
+
+  // B5: the bound.
+  const double log_det_LD = LD_.diagonal().array().log().sum();
+  const double yy = Y.squaredNorm();
+  const double trace_Gf = Gf_.trace();
+  F = -0.5 * n * Rd * (kLog2Pi + theta.log_sn2) - 0.5 * isn2 * yy - Rd * log_det_LD +
+      0.5 * u_.squaredNorm() - 0.5 * Rd * isn2 * n * sf2 + 0.5 * Rd * trace_Gf;
+  if (has_old_) {
+    kern.cross(Za_, Za_, Kaa_);
+    Kaa_.diagonal().array() += jitter_relative * sf2;
+    // tr(P_a Q_aa) with Q_aa = Psi_a' Psi_a: by cyclicity tr(Psi_a P_a Psi_a') = <Psi_a P_a,
+    // Psi_a>.
+    const double trace_PaQaa = PsiaP_.cwiseProduct(Psia_).sum();
+    F += -0.5 * Rd * (Pa_.cwiseProduct(Kaa_).sum() - trace_PaQaa) + const_a_;
+  }
+  if (!std::isfinite(F)) return false;
+  if (grad == nullptr) return true;
+
+  // Posterior quantities (the gradient's building blocks); leaves tmpMM_ = I - A'^-1.
+  alpha_and_cvar(alpha_, Cvar_);
+
+  // G1: dF/dK_bb = R/2 (Cvar - P_new) - 1/2 alpha alpha', with
+  // Cvar - P_new = L_b^-T (I - A'^-1 - G) L_b^-1 (B6): one sandwich instead of two.
+  tmpMM_ -= G_;
+  sandwich(tmpMM_, Kbb_bar_);
+  Kbb_bar_ *= 0.5 * Rd;
+  Kbb_bar_.noalias() -= 0.5 * alpha_ * alpha_.transpose();
+  // G2: residual E = Y - K_fb alpha; dF/dK_bf = (R Cvar K_bf + alpha E') / sn2.
+  auto resid = resid_.topRows(n_);
+  auto Kbf_bar = Kbf_bar_.leftCols(n_);
+  resid = Y;
+  resid.noalias() -= Kbf.transpose() * alpha_;
+  Kbf_bar.noalias() = Rd * (Cvar_ * Kbf);
+  Kbf_bar.noalias() += alpha_ * resid.transpose();
+  Kbf_bar *= isn2;
+
+  grad->log_sf2 = 0.0;
+  grad->log_ell.setZero();
+  grad->Z.setZero();
+  Eigen::MatrixBase<MatDM>* gZ = &grad->Z;
+  Eigen::MatrixBase<MatDM>* no_dm = nullptr;
+  // K_bb = k(Z, Z): its symmetric adjoint (K5) gives dF/dZ from both arguments at once.
+  kern.self_adjoint(Z, Kbb_, Kbb_bar_, grad->log_sf2, grad->log_ell, gZ);
+  kern.cross_adjoint(Z, X, Kbf, Kbf_bar, grad->log_sf2, grad->log_ell, gZ,
+                     static_cast<Eigen::MatrixBase<MatDN>*>(nullptr));
+  // G3: the diagonal k_ff = sf2 enters through -R/(2 sn2) n sf2.
+  grad->log_sf2 += -0.5 * Rd * isn2 * n * sf2;
+  if (has_old_) {
+    // G4: dF/dK_ba = R Cvar K_ba P_a + alpha (H_a - P_a K_ab alpha)'; K_ba P_a = L_b Psi_a P_a.
+    KbaP_.noalias() = Lb_.template triangularView<Lower>() * PsiaP_;
+    Kba_bar_.noalias() = Rd * (Cvar_ * KbaP_);
+    tmpMR_ = Ha_;
+    tmpMR_.noalias() -= KbaP_.transpose() * alpha_;
+    Kba_bar_.noalias() += alpha_ * tmpMR_.transpose();
+    kern.cross_adjoint(Z, Za_, Kba_, Kba_bar_, grad->log_sf2, grad->log_ell, gZ, no_dm);
+    // G5: dF/dK_aa = -R/2 P_a (theta only: Z_a is fixed).
+    tmpMM_ = -0.5 * Rd * Pa_;
+    kern.self_adjoint(Za_, Kaa_, tmpMM_, grad->log_sf2, grad->log_ell, no_dm);
+  }
+  // G6: dF/dlog sn2 = sn2 dF/dsn2.
+  const double dF_dsn2 = -0.5 * n * Rd * isn2 + 0.5 * isn2 * isn2 * resid.squaredNorm() +
+                         0.5 * Rd * isn2 * (Apinv_.cwiseProduct(Gf_).sum() - trace_Gf) +
+                         0.5 * Rd * isn2 * isn2 * n * sf2;
+  grad->log_sn2 = sn2 * dF_dsn2;
+  return std::isfinite(grad->log_sf2) && std::isfinite(grad->log_sn2) &&
+         grad->log_ell.allFinite() && grad->Z.allFinite();
+}
+
+template <int D, int M, int R, int MaxN>
+void OnlineBound<D, M, R, MaxN>::posterior(Posterior& out) noexcept {
+  using Eigen::Lower;
+  using Eigen::Upper;
+  // S^-1 - K^-1 = L_b^-T G L_b^-1                                                         (B6)
+  sandwich(G_, out.P);
+  tmpMM_ = out.P.transpose();
+  out.P += tmpMM_;
+  out.P *= 0.5;
+  tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
+  out.H.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (B7)
+  out.const_term =
+      static_cast<double>(R) * LD_.diagonal().array().log().sum() - 0.5 * u_.squaredNorm();  // (B8)
+  alpha_and_cvar(out.alpha, out.Cvar);
+  tmpMM_ = out.Cvar.transpose();
+  out.Cvar += tmpMM_;
+  out.Cvar *= 0.5;
+}
+
+template <int D, int M, int R, int MaxN>
+void OnlineBound<D, M, R, MaxN>::alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept {
+  using Eigen::Upper;
+  tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
+  alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;
+  Apinv_.noalias() = LDinv_.transpose().template triangularView<Upper>() * LDinv_;
+  tmpMM_ = MatMM::Identity() - Apinv_;
+  sandwich(tmpMM_, Cvar);
+}
+
+template <int D, int M, int R, int MaxN>
+void OnlineBound<D, M, R, MaxN>::sandwich(const MatMM& T, MatMM& out) noexcept {
+  tmpMM2_.noalias() = T * Lbinv_.template triangularView<Eigen::Lower>();
+  out.noalias() = Lbinv_.transpose().template triangularView<Eigen::Upper>() * tmpMM2_;
+}
 
 }  // namespace ogpoe

@@ -1,0 +1,20 @@
+// The class templates that make up one model shape, for explicit instantiation: lib/src compiles
+// each shipped shape once (ogpoe::shapes), and ogpoe/shapes/<shape>.hpp declares it `extern` so
+// that a translation unit using it links that code instead of instantiating the sparse GP,
+// L-BFGS-B and model templates again, the bulk of every build (docs/CONTRIBUTING.md, "Build
+// time"). Any other shape keeps working header-only.
+#pragma once
+
+#include "ogpoe/lbfgsb.hpp"
+#include "ogpoe/ogpoe_model.hpp"
+#include "ogpoe/sparse_gp/expert_trainer.hpp"
+#include "ogpoe/sparse_gp/online_bound.hpp"
+
+// One trainer shape: the online bound, the expert trainer and the L-BFGS-B of its D M + D + 2
+// variables. prefix `extern` declares, an empty prefix defines.
+#define OGPOE_TRAINER_TEMPLATES(prefix, D, M, R, N)         \
+  prefix template class ::ogpoe::OnlineBound<D, M, R, N>;   \
+  prefix template class ::ogpoe::ExpertTrainer<D, M, R, N>; \
+  prefix template class ::ogpoe::Lbfgsb<(D) * (M) + (D) + 2>;
+#define OGPOE_MODEL_TEMPLATE(prefix, D, M, R, K, N) \
+  prefix template class ::ogpoe::OgpoeModel<D, M, R, K, N>;
