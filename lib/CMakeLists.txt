@@ -73,8 +73,14 @@ target_compile_options(ogpoe_lib_objects PRIVATE -fno-exceptions -fno-rtti)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(ogpoe_lib_objects PRIVATE -fstack-usage)
 endif()
-add_custom_command(TARGET ogpoe_lib_objects POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP}
-          -DPYTHON=${Python3_EXECUTABLE} -DARCHIVE=$<TARGET_FILE:ogpoe_lib_objects>
-          -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake
-  COMMENT "Checking that lib/ references no heap or exception symbols" VERBATIM)
+# The check reads optimised code: at -O0 (Debug) Eigen's branches that are dead at every fixed
+# size are not folded away, so they still name the heap (and objdump needs minutes per object).
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  message(STATUS "ogpoe: no-heap symbol check skipped in Debug builds (it reads optimised code)")
+else()
+  add_custom_command(TARGET ogpoe_lib_objects POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP}
+            -DPYTHON=${Python3_EXECUTABLE} -DARCHIVE=$<TARGET_FILE:ogpoe_lib_objects>
+            -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake
+    COMMENT "Checking that lib/ references no heap or exception symbols" VERBATIM)
+endif()

@@ -7,7 +7,11 @@ set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 set(OGPOE_MCU_FLAGS "-mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard")
 set(CMAKE_C_FLAGS_INIT "${OGPOE_MCU_FLAGS} -ffunction-sections -fdata-sections")
-set(CMAKE_CXX_FLAGS_INIT "${OGPOE_MCU_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti")
+# newlib declares no alloca under strict -std=c++17, so Eigen would leave EIGEN_ALLOCA undefined
+# and give its small level-2 product temporaries to aligned_malloc; the builtin keeps them on the
+# stack (what every hosted target does), and the no-heap check then passes on this target too.
+set(CMAKE_CXX_FLAGS_INIT
+    "${OGPOE_MCU_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -DEIGEN_ALLOCA=__builtin_alloca")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "--specs=nano.specs --specs=nosys.specs -Wl,--gc-sections")
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)

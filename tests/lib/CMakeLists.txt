@@ -1,4 +1,4 @@
-ogpoe_add_gtest_dir(lib LIBS ogpoe_toy)
+ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_lbfgsb_sizes)
 # Toy regression bound: measured median of seeds 0-9 is 0.0399 (docs/results/toy.md), plus margin.
 target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.050)
 
@@ -24,3 +24,7 @@ set_tests_properties(lib_no_heap_symbols lib_no_heap_check_rejects_heap_user
   lib_no_heap_check_rejects_dynamic_eigen PROPERTIES LABELS lib)
 set_tests_properties(lib_no_heap_check_rejects_heap_user lib_no_heap_check_rejects_dynamic_eigen PROPERTIES
   PASS_REGULAR_EXPRESSION "lib/ must not use the heap or exceptions.*(malloc|operator new)")
+# Unoptimised code keeps Eigen's dead allocation branches (lib/CMakeLists.txt): not checked there.
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set_tests_properties(lib_no_heap_symbols PROPERTIES DISABLED TRUE)
+endif()

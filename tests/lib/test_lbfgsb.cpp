@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "alloc_counter.hpp"
+#include "lbfgsb_sizes.hpp"
 #include "ogpoe/lbfgsb.hpp"
 
 namespace {

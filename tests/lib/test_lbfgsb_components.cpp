@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 
+#include "lbfgsb_sizes.hpp"
 #include "ogpoe/lbfgsb.hpp"
 
 namespace {

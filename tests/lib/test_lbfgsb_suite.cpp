@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "lbfgsb_reference/problems.hpp"
+#include "lbfgsb_sizes.hpp"
 #include "ogpoe/lbfgsb.hpp"
 
 namespace {
