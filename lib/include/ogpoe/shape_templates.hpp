@@ -10,6 +10,19 @@
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/online_bound.hpp"
 
+// The precompiled code's layout depends on Eigen's static alignment (EIGEN_MAX_STATIC_ALIGN_BYTES:
+// 32 with AVX, 16 without): a translation unit compiled with another -march than ogpoe::shapes
+// would link members that use other offsets than its own code. Every translation unit that
+// includes a shape header references a symbol named after its own alignment, and only the
+// library's alignment is defined (lib/src/shapes_abi.cpp): a mismatch fails to link, naming it.
+#define OGPOE_SHAPES_ABI_TAG_(bytes) ogpoe_shapes_built_with_eigen_align_##bytes
+#define OGPOE_SHAPES_ABI_TAG(bytes) OGPOE_SHAPES_ABI_TAG_(bytes)
+namespace ogpoe::detail {
+extern const int OGPOE_SHAPES_ABI_TAG(EIGEN_MAX_STATIC_ALIGN_BYTES);
+[[gnu::used]] static const int* const kShapesAbiGuard =
+    &OGPOE_SHAPES_ABI_TAG(EIGEN_MAX_STATIC_ALIGN_BYTES);
+}  // namespace ogpoe::detail
+
 // One trainer shape: the online bound, the expert trainer and the L-BFGS-B of its D M + D + 2
 // variables. prefix `extern` declares, an empty prefix defines.
 #define OGPOE_TRAINER_TEMPLATES(prefix, D, M, R, N)         \
