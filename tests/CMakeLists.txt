@@ -6,14 +6,6 @@ add_library(ogpoe_test_support OBJECT support/alloc_counter.cpp)
 target_include_directories(ogpoe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 ogpoe_apply_warnings(ogpoe_test_support)
 
-# The L-BFGS-B sizes of the tests, compiled once (support/lbfgsb_sizes.hpp).
-add_library(ogpoe_test_lbfgsb_sizes STATIC support/lbfgsb_sizes_a.cpp support/lbfgsb_sizes_b.cpp
-                                           support/lbfgsb_sizes_c.cpp)
-target_include_directories(ogpoe_test_lbfgsb_sizes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(ogpoe_test_lbfgsb_sizes PUBLIC ogpoe::lib ogpoe::shapes)
-target_compile_definitions(ogpoe_test_lbfgsb_sizes PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-ogpoe_apply_warnings(ogpoe_test_lbfgsb_sizes)
-
 # ogpoe_add_gtest(<name> SOURCES <files> [LIBS <targets>] [LABELS <labels>] [TIMEOUT <s>])
 function(ogpoe_add_gtest name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})

@@ -1,3 +1,11 @@
+# The L-BFGS-B sizes of the tests, compiled once (support/lbfgsb_sizes.hpp).
+add_library(ogpoe_test_lbfgsb_sizes STATIC ../support/lbfgsb_sizes_a.cpp ../support/lbfgsb_sizes_b.cpp
+                                           ../support/lbfgsb_sizes_c.cpp)
+target_include_directories(ogpoe_test_lbfgsb_sizes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(ogpoe_test_lbfgsb_sizes PUBLIC ogpoe::lib ogpoe::shapes)
+target_compile_definitions(ogpoe_test_lbfgsb_sizes PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+ogpoe_apply_warnings(ogpoe_test_lbfgsb_sizes)
+
 ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_lbfgsb_sizes)
 # Toy regression bound: measured median of seeds 0-9 is 0.0399 (docs/results/toy.md), plus margin.
 target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.050)
