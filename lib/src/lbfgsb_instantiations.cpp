@@ -6,6 +6,14 @@
 #include <Eigen/Core>
 
 #include "ogpoe/lbfgsb.hpp"
+// The solvers are compiled with their shapes (when this build has them): linked, not compiled
+// again here.
+#if __has_include("ogpoe/shapes/21x50x1x200.hpp")
+#include "ogpoe/shapes/21x50x1x200.hpp"
+#endif
+#if __has_include("ogpoe/shapes/6x25x3x200.hpp")
+#include "ogpoe/shapes/6x25x3x200.hpp"
+#endif
 
 namespace ogpoe {
 namespace reference {

@@ -52,6 +52,14 @@ std::vector<std::uint8_t> serialize(const ToyModel& m) {
   return b;
 }
 
+// The golden model, trained once for every test.
+const ToyModel& golden_model() {
+  static ToyModel model;
+  static const bool trained = (train_golden(model), true);
+  static_cast<void>(trained);
+  return model;
+}
+
 std::vector<std::uint8_t> read_file(const char* path) {
   std::ifstream f(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
@@ -64,17 +72,14 @@ std::uint32_t u32_at(const std::vector<std::uint8_t>& b, std::size_t at) {
 
 // Rewrites the CRC trailer so that only the content check can reject the blob.
 void reseal(std::vector<std::uint8_t>& b) {
-  const std::size_t body = b.size() - 4;
-  const std::uint32_t crc = ogpoe::crc32(b.data(), body);
-  for (int i = 0; i < 4; ++i)
-    b[body + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
+  ogpoe::wire::Writer w{b.data(), b.size() - 4};
+  w.u32(ogpoe::crc32(b.data(), w.pos));
 }
 
 TEST(ModelSerialization, RoundTripIsByteIdenticalAndPredictsTheSame) {
-  static ToyModel model, copy;
-  model = ToyModel{};
-  train_golden(model);
+  const ToyModel& model = golden_model();
   const auto bytes = serialize(model);
+  static ToyModel copy;
   copy = ToyModel{};
   copy.set_fusion_nearest(2);  // a prediction setting, not serialised: kept as configured
   ASSERT_EQ(copy.deserialize(bytes.data(), bytes.size()), Status::Ok);
@@ -90,9 +95,7 @@ TEST(ModelSerialization, RoundTripIsByteIdenticalAndPredictsTheSame) {
 // The documented layout: header of seven u32 and the i32 count, then lambda (f64), rule and
 // fusion (u8), all little-endian whatever the host.
 TEST(ModelSerialization, LayoutIsExplicitLittleEndian) {
-  static ToyModel model;
-  model = ToyModel{};
-  train_golden(model);
+  const ToyModel& model = golden_model();
   const auto b = serialize(model);
   ASSERT_GT(b.size(), 64u);
   EXPECT_EQ(u32_at(b, 0), ToyModel::kMagic);
@@ -118,12 +121,10 @@ TEST(ModelSerialization, LayoutIsExplicitLittleEndian) {
 TEST(ModelSerialization, GoldenBlobFromX86LoadsBitIdentically) {
   static ToyModel model;
   if (const char* out = std::getenv("OGPOE_WRITE_GOLDEN")) {
-    model = ToyModel{};
-    train_golden(model);
-    const auto b = serialize(model);
+    const auto b = serialize(golden_model());
     std::ofstream(out, std::ios::binary)
         .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-    for (double x : kQueries) std::printf("%.17g, ", model.predict(&x).mean(0));
+    for (double x : kQueries) std::printf("%.17g, ", golden_model().predict(&x).mean(0));
     std::printf("\n");
   }
   const auto golden = read_file(kGolden);
@@ -150,13 +151,11 @@ constexpr std::size_t kFitAt = 32 + 8 + 2 + 16;
 constexpr std::size_t kFitBytes = 8 * 8 + 3 + 8 + 2 * 4 + 3 * 8;
 
 TEST(ModelSerialization, InvalidContentBehindAValidCrcIsRejectedAndChangesNothing) {
-  static ToyModel model, victim;
-  model = ToyModel{};
-  train_golden(model);
-  const auto good = serialize(model);
+  const auto good = serialize(golden_model());
+  static ToyModel victim;
   victim = ToyModel{};
-  train_golden(victim);
-  const auto before = serialize(victim);
+  ASSERT_EQ(victim.deserialize(good.data(), good.size()), Status::Ok);
+  const auto before = good;
   struct Edit {
     const char* what;
     std::size_t at;

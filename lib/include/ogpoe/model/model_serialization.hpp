@@ -107,8 +107,8 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
                                                      bool& hyper_frozen,
                                                      Counters& counters) noexcept {
   v.f64(cfg.lambda);
-  v.enumeration(cfg.rule, 2);
-  v.enumeration(cfg.fusion, 6);
+  v.enumeration(cfg.rule, static_cast<int>(DpMeansRule::SquaredDistance) + 1);
+  v.enumeration(cfg.fusion, static_cast<int>(FusionRule::MoE) + 1);
   v.mat(cfg.input_offset);
   v.mat(cfg.input_scale);
   visit_fit(v, cfg.fit);

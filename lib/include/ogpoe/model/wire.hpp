@@ -19,18 +19,15 @@ struct Writer {
   std::uint8_t* buf;
   std::size_t pos;
 
-  void u64(std::uint64_t v) noexcept {
+  /// The low `bytes` bytes of v, least significant first.
+  void le(std::uint64_t v, int bytes) noexcept {
     if (buf != nullptr)
-      for (int i = 0; i < 8; ++i)
+      for (int i = 0; i < bytes; ++i)
         buf[pos + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
-    pos += 8;
+    pos += static_cast<std::size_t>(bytes);
   }
-  void u32(std::uint32_t v) noexcept {
-    if (buf != nullptr)
-      for (int i = 0; i < 4; ++i)
-        buf[pos + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
-    pos += 4;
-  }
+  void u64(std::uint64_t v) noexcept { le(v, 8); }
+  void u32(std::uint32_t v) noexcept { le(v, 4); }
   void u8(std::uint8_t v) noexcept {
     if (buf != nullptr) buf[pos] = v;
     pos += 1;
@@ -60,22 +57,17 @@ struct Reader {
     }
     return true;
   }
-  std::uint64_t u64() noexcept {
-    if (!take(8)) return 0;
+  /// `bytes` bytes, least significant first (0 on a short buffer).
+  std::uint64_t le(int bytes) noexcept {
+    if (!take(static_cast<std::size_t>(bytes))) return 0;
     std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i)
+    for (int i = 0; i < bytes; ++i)
       v |= static_cast<std::uint64_t>(buf[pos + static_cast<std::size_t>(i)]) << (8 * i);
-    pos += 8;
+    pos += static_cast<std::size_t>(bytes);
     return v;
   }
-  std::uint32_t u32() noexcept {
-    if (!take(4)) return 0;
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i)
-      v |= static_cast<std::uint32_t>(buf[pos + static_cast<std::size_t>(i)]) << (8 * i);
-    pos += 4;
-    return v;
-  }
+  std::uint64_t u64() noexcept { return le(8); }
+  std::uint32_t u32() noexcept { return static_cast<std::uint32_t>(le(4)); }
   std::uint8_t u8() noexcept {
     if (!take(1)) return 0;
     return buf[pos++];
