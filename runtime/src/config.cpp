@@ -12,9 +12,7 @@
 
 namespace ogpoe::runtime {
 
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
+namespace config_text {
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
@@ -52,6 +50,14 @@ std::vector<std::string> split_list(const std::string& v) {
   if (!v.empty() && v.back() == ',') items.push_back({});
   return items;
 }
+
+}  // namespace config_text
+
+namespace {
+
+using namespace config_text;
+
+constexpr double kPi = 3.14159265358979323846;
 
 // A key's parser: returns an empty string on success, else what was expected.
 using Setter = std::function<std::string(const std::string&, RuntimeConfig&)>;
@@ -222,15 +228,18 @@ InitMotionConfig RuntimeConfig::init_motion() const noexcept {
   return m;
 }
 
-bool parse_config(const std::string& text, RuntimeConfig& config, ConfigError& error) {
+bool parse_config_all(const std::string& text, RuntimeConfig& config,
+                      std::vector<ConfigError>& errors) {
+  const std::size_t errors_before = errors.size();
   std::istringstream in(text);
   std::string raw;
   int line_no = 0;
   std::set<std::string> seen;
-  const auto fail = [&error](int line, const std::string& msg) {
-    error.line = line;
-    error.message = (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + msg;
-    return false;
+  const auto fail = [&errors](int line, const std::string& msg) {
+    ConfigError e;
+    e.line = line;
+    e.message = (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + msg;
+    errors.push_back(e);
   };
   // `joints` sizes every list: it must come before them.
   bool list_seen = false;
@@ -242,42 +251,65 @@ bool parse_config(const std::string& text, RuntimeConfig& config, ConfigError& e
     line = trim(line);
     if (line.empty()) continue;
     const auto eq = line.find('=');
-    if (eq == std::string::npos) return fail(line_no, "expected 'key = value', got '" + line + "'");
+    if (eq == std::string::npos) {
+      fail(line_no, "expected 'key = value', got '" + line + "'");
+      continue;
+    }
     const std::string key = trim(line.substr(0, eq));
     const std::string value = trim(line.substr(eq + 1));
-    if (key.empty()) return fail(line_no, "missing key before '='");
+    if (key.empty()) {
+      fail(line_no, "missing key before '='");
+      continue;
+    }
     const auto it = setters().find(key);
-    if (it == setters().end()) return fail(line_no, "unknown key '" + key + "'");
-    if (!seen.insert(key).second) return fail(line_no, "duplicate key '" + key + "'");
-    if (key == "joints" && list_seen)
-      return fail(line_no, "'joints' must come before the per-joint lists");
+    if (it == setters().end()) {
+      fail(line_no, "unknown key '" + key + "'");
+      continue;
+    }
+    if (!seen.insert(key).second) {
+      fail(line_no, "duplicate key '" + key + "'");
+      continue;
+    }
+    if (key == "joints" && list_seen) {
+      fail(line_no, "'joints' must come before the per-joint lists");
+      continue;
+    }
     if (key == "home" || key == "min_position" || key == "max_position" || key == "max_rate" ||
         key == "joint_kinds")
       list_seen = true;
     const std::string expected = it->second(value, config);
     if (!expected.empty())
-      return fail(line_no, "bad value '" + value + "' for " + key + ": expected " + expected);
+      fail(line_no, "bad value '" + value + "' for " + key + ": expected " + expected);
   }
+  // Cross-key checks: every one is reported (--check-config lists all problems at once).
   if (config.trainer_priority >= config.rt_priority)
-    return fail(0, "trainer_priority (" + std::to_string(config.trainer_priority) +
-                       ") must be below rt_priority (" + std::to_string(config.rt_priority) +
-                       "): the RT loop must outrank the trainer");
+    fail(0, "trainer_priority (" + std::to_string(config.trainer_priority) +
+                ") must be below rt_priority (" + std::to_string(config.rt_priority) +
+                "): the RT loop must outrank the trainer");
   if (config.trainer_cpu >= 0 && config.trainer_cpu == config.rt_cpu)
-    return fail(0, "trainer_cpu (" + std::to_string(config.trainer_cpu) +
-                       ") must differ from rt_cpu: training would preempt or delay the loop");
+    fail(0, "trainer_cpu (" + std::to_string(config.trainer_cpu) +
+                ") must differ from rt_cpu: training would preempt or delay the loop");
   if (config.n_init < config.n_new)
-    return fail(0, "n_init (" + std::to_string(config.n_init) + ") must be >= n_new (" +
-                       std::to_string(config.n_new) + ")");
+    fail(0, "n_init (" + std::to_string(config.n_init) + ") must be >= n_new (" +
+                std::to_string(config.n_new) + ")");
   for (int j = 0; j < config.joints; ++j) {
-    if (config.min_position[j] >= config.max_position[j])
-      return fail(0, "joint " + std::to_string(j) + ": min_position must be < max_position");
-    if (config.home[j] < config.min_position[j] || config.home[j] > config.max_position[j])
-      return fail(0, "joint " + std::to_string(j) + ": home lies outside the joint limits");
+    if (config.min_position[j] >= config.max_position[j]) {
+      fail(0, "joint " + std::to_string(j) + ": min_position must be < max_position");
+    } else if (config.home[j] < config.min_position[j] || config.home[j] > config.max_position[j]) {
+      fail(0, "joint " + std::to_string(j) + ": home lies outside the joint limits");
+    }
   }
-  return true;
+  return errors.size() == errors_before;
 }
 
-bool load_config_file(const std::string& path, RuntimeConfig& config, ConfigError& error) {
+bool parse_config(const std::string& text, RuntimeConfig& config, ConfigError& error) {
+  std::vector<ConfigError> errors;
+  if (parse_config_all(text, config, errors)) return true;
+  error = errors.front();
+  return false;
+}
+
+bool read_text_file(const std::string& path, std::string& text, ConfigError& error) {
   std::ifstream f(path);
   if (!f) {
     error.line = 0;
@@ -286,7 +318,13 @@ bool load_config_file(const std::string& path, RuntimeConfig& config, ConfigErro
   }
   std::stringstream ss;
   ss << f.rdbuf();
-  return parse_config(ss.str(), config, error);
+  text = ss.str();
+  return true;
+}
+
+bool load_config_file(const std::string& path, RuntimeConfig& config, ConfigError& error) {
+  std::string text;
+  return read_text_file(path, text, error) && parse_config(text, config, error);
 }
 
 }  // namespace ogpoe::runtime

@@ -36,10 +36,12 @@ class CtrLearner {
     Model::Snapshot learned;
     Model::Snapshot hybrid;
     MeanParams learned_mean;
-    long samples;  ///< samples handed to add_batch when this snapshot was exported
-    /// The runtime's interface: the hybrid model (the one a controller would use).
+    long samples;                ///< samples handed to add_batch when this snapshot was exported
+    bool serve_learned = false;  ///< predict() answers with the learned model instead
+    /// The runtime's interface: the hybrid model (the one a controller would use), or the
+    /// learned one if set_serve_learned(true).
     bool predict(const double* x, double* mean, double* variance) const noexcept {
-      return hybrid.predict(x, mean, variance);
+      return serve_learned ? learned.predict(x, mean, variance) : hybrid.predict(x, mean, variance);
     }
   };
 
@@ -116,7 +118,10 @@ class CtrLearner {
     s.learned_mean = mean_params_;
     s.learned.mean_function.context = &s.learned_mean;
     s.samples = samples_;
+    s.serve_learned = serve_learned_;
   }
+  /// Which model the snapshots' predict() serves (init-only; ogpoe-robot's predict_model).
+  void set_serve_learned(bool on) noexcept { serve_learned_ = on; }
 
   // Checkpoints: both models back to back, each prefixed by its size, then the learned model's
   // prior mean (the models do not serialise their mean functions).
@@ -204,6 +209,7 @@ class CtrLearner {
   MeanFitter fitter_;
   MeanParams mean_params_;
   bool configured_ = false;
+  bool serve_learned_ = false;
   bool trace_ = std::getenv("OGPOE_CTR_TRACE") != nullptr;
   long samples_ = 0;
   UpdateTimes times_;

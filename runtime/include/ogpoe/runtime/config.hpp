@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "ogpoe/runtime/init_motion.hpp"
 #include "ogpoe/runtime/io.hpp"
@@ -77,9 +78,25 @@ struct ConfigError {
   std::string message;  ///< "line 7: unknown key 'foo'"
 };
 
+/// The value parsers behind the format, for programs that add keys of their own (ogpoe-robot).
+namespace config_text {
+std::string trim(const std::string& s);
+/// Whole string an integer / finite number in [lo, hi].
+bool parse_int(const std::string& v, long long lo, long long hi, long long& out);
+bool parse_double(const std::string& v, double lo, double hi, double& out);
+/// Comma-separated items, trimmed (a trailing comma gives an empty last item).
+std::vector<std::string> split_list(const std::string& v);
+}  // namespace config_text
+
 /// Parses `text` over the defaults already in `config`. Returns false and fills `error` on the
 /// first error; `config` is then unspecified.
 bool parse_config(const std::string& text, RuntimeConfig& config, ConfigError& error);
+/// Same, but goes on after an error and appends every problem (each line's, then every
+/// cross-key check) to `errors` (ogpoe-robot --check-config). True if none was found.
+bool parse_config_all(const std::string& text, RuntimeConfig& config,
+                      std::vector<ConfigError>& errors);
+/// Reads a whole file into `text` (an unreadable file is an error with line 0).
+bool read_text_file(const std::string& path, std::string& text, ConfigError& error);
 /// Reads and parses a file (an unreadable file is an error with line 0).
 bool load_config_file(const std::string& path, RuntimeConfig& config, ConfigError& error);
 
