@@ -41,7 +41,8 @@ const char* stream_usage() {
          "                    [--fusion gpoe|nle|poe|bcm|rbcm|moe] [--max-iter I]\n"
          "                    [--freeze z|hyper|z,hyper] [--hyper SF2,L1,...,LD,SN2]\n"
          "                    [--inducing FILE] [--prequential] [--seed S]\n"
-         "                    [--predictions OUT.csv] [--quiet]\n"
+         "                    [--predictions OUT.csv] [--quiet] [--jitter J] [--max-evals E]\n"
+         "                    [--shared-after W] [--frozen-iter I] [--fusion-nearest N]\n"
          "Learns online from the training CSV (file order, batches of B after the first N\n"
          "initialising rows) and evaluates on the test CSV. Prints one JSON object on the last\n"
          "line of stdout; progress goes to stderr. The algorithm is deterministic: --seed is\n"
@@ -125,6 +126,12 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
         }
         a.hyper.push_back(d);
       }
+    } else if (k == "--jitter") {
+      if (!value(v)) return false;
+      if (!parse_double(v, a.jitter) || !(a.jitter >= 0.0) || !std::isfinite(a.jitter)) {
+        error = "--jitter must be a number >= 0";
+        return false;
+      }
     } else if (k == "--lambda") {
       if (!value(v)) return false;
       if (!parse_double(v, a.lambda) || !(a.lambda > 0.0)) {
@@ -146,6 +153,14 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
         target = &a.kmax;
       else if (k == "--max-iter")
         target = &a.max_iter;
+      else if (k == "--max-evals")
+        target = &a.max_evals;
+      else if (k == "--shared-after")
+        target = &a.shared_after;
+      else if (k == "--frozen-iter")
+        target = &a.frozen_iter;
+      else if (k == "--fusion-nearest")
+        target = &a.fusion_nearest;
       else if (k == "--seed")
         ltarget = &a.seed;
       if (target == nullptr && ltarget == nullptr) {
@@ -174,6 +189,10 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
   }
   if (a.targets.empty()) a.targets.push_back(a.dim + 1);
   if (a.init < 0) a.init = 2 * a.M;
+  if (a.shared_after < 0 || a.frozen_iter < 0 || a.fusion_nearest < 0) {
+    error = "--shared-after, --frozen-iter and --fusion-nearest must be >= 0";
+    return false;
+  }
   if (!a.hyper.empty() && static_cast<int>(a.hyper.size()) != a.dim + 2) {
     error = "--hyper needs D+2 = " + std::to_string(a.dim + 2) + " values SF2,L1..LD,SN2";
     return false;

@@ -21,6 +21,12 @@ struct StreamArgs {
   bool prequential = false;
   long seed = 0;
   bool quiet = false;
+  // Additions for differential checks (issue 17) and the shared variant; defaults = unchanged.
+  double jitter = -1.0;    ///< --jitter: relative jitter on K_uu (default: the library's 1e-6)
+  int max_evals = -1;      ///< --max-evals: bound evaluations per update (default: the library's)
+  int shared_after = 0;    ///< --shared-after W: theta shared and frozen after W samples
+  int frozen_iter = 0;     ///< --frozen-iter I: Z iterations once theta is shared and frozen
+  int fusion_nearest = 0;  ///< --fusion-nearest n: fuse only the n nearest experts (0: all)
 };
 
 /// Column-major numeric tables: inputs (dim x n) and targets (R x n).

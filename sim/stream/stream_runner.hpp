@@ -80,6 +80,11 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   cfg.input_scale = x_std;
   cfg.max_experts = a.kmax > 0 ? a.kmax : kStreamDefaultExperts;
   if (a.max_iter >= 0) cfg.fit.max_iterations = a.max_iter;
+  if (a.max_evals > 0) cfg.fit.max_evaluations = a.max_evals;
+  if (a.jitter >= 0.0) cfg.fit.jitter_relative = a.jitter;
+  cfg.shared_hyper_after_samples = a.shared_after;
+  cfg.frozen_max_iterations = a.frozen_iter;
+  cfg.fusion_nearest = a.fusion_nearest;
   cfg.fit.freeze_inducing = a.freeze_z;
   cfg.fit.freeze_hyperparameters = a.freeze_hyper;
   if (!a.hyper.empty()) {
@@ -110,6 +115,18 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   };
 
   std::vector<double> update_ms, free_energy;
+  // The first expert's hyperparameters (data units: sf2, l_1..l_D, sn2) after the first and the
+  // last batch (differential checks, scripts/diffcheck.sh).
+  auto first_hyper = [&]() {
+    std::vector<double> h;
+    if (model->experts() == 0) return h;
+    const auto& th = model->expert(0).hyper;
+    h.push_back(std::exp(th.kernel.log_sf2) * out_scale2);
+    for (int d = 0; d < D; ++d) h.push_back(std::exp(th.kernel.log_ell(d)) * x_std(d));
+    h.push_back(std::exp(th.log_sn2) * out_scale2);
+    return h;
+  };
+  std::vector<double> hyper_first;
   std::vector<double> preq_se(R, 0.0);
   long preq_count = 0;
   long rejected = 0;
@@ -137,6 +154,7 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
     update_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - s).count());
     if (st == ogpoe::Status::NonFiniteInput || st == ogpoe::Status::InvalidArgument) ++rejected;
     free_energy.push_back(rep.free_energy);
+    if (pos == 0) hyper_first = first_hyper();
     pos += b;
     if (!a.quiet && clock::now() - last_progress > std::chrono::seconds(2)) {
       last_progress = clock::now();
@@ -182,7 +200,8 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
       pred_out << "\n";
     }
   }
-  std::vector<double> rmse(R), nmse(R), mae(R), preq(R);
+  std::vector<double> rmse(R), nmse(R), mae(R), preq(R), expert_fe;
+  for (int k = 0; k < model->experts(); ++k) expert_fe.push_back(model->expert(k).last_free_energy);
   for (int r = 0; r < R; ++r) {
     const auto ur = static_cast<std::size_t>(r);
     const double mu = Yte.row(r).mean();
@@ -195,12 +214,14 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   std::printf(
       "{\"rmse\":%s,\"nmse\":%s,\"mae\":%s,\"nlpd\":%.8g,\"experts\":%d,\"samples\":%ld,"
       "\"rejected\":%ld,\"capacity_hits\":%ld,\"train_seconds\":%.6g,\"update_ms\":%s,"
-      "\"predict_us\":%s,\"free_energy\":%s%s%s,\"seed\":%ld}\n",
+      "\"predict_us\":%s,\"free_energy\":%s%s%s,\"seed\":%ld,\"hyper_first\":%s,"
+      "\"hyper_last\":%s,\"expert_free_energy\":%s}\n",
       json_array(rmse).c_str(), json_array(nmse).c_str(), json_array(mae).c_str(),
       nlpd / (static_cast<double>(nt) * R), model->experts(), model->samples(), rejected,
       model->capacity_hits(), train_seconds, json_summary(summarize(update_ms)).c_str(),
       json_summary(summarize(predict_us)).c_str(), json_array(free_energy).c_str(),
       a.prequential ? ",\"prequential_rmse\":" : "", a.prequential ? json_array(preq).c_str() : "",
-      a.seed);
+      a.seed, json_array(hyper_first).c_str(), json_array(first_hyper()).c_str(),
+      json_array(expert_fe).c_str());
   return 0;
 }
