@@ -90,6 +90,8 @@ const char* to_string(FaultCause c) noexcept {
       return "state transition timeout";
     case FaultCause::ConfigMismatch:
       return "configuration mismatch";
+    case FaultCause::BusErrorPassive:
+      return "bus error-passive";
   }
   return "unknown";
 }
@@ -340,6 +342,10 @@ void Cia402Master::cycle() noexcept {
                       state_ == MasterState::Enabling || state_ == MasterState::Running;
   if (active && bus_->status().state == CanBusState::BusOff)
     enter_fault(FaultCause::BusOff, 0, now);
+  // Error-passive: the controller can no longer signal errors it sees, frames may be lost
+  // unnoticed by the other nodes; a motion controller stops rather than trust the bus.
+  if (active && config_.fault_on_error_passive && bus_->status().state == CanBusState::ErrorPassive)
+    enter_fault(FaultCause::BusErrorPassive, 0, now);
 
   // Supervision of running nodes (heartbeat consumer, NMT state, TPDO freshness).
   if (state_ == MasterState::Enabling || state_ == MasterState::Running) {

@@ -140,6 +140,17 @@ const std::map<std::string, Setter>& setters() {
       {"settle_ms", double_key(&RobotConfig::settle_ms, 0.0, 60000.0)},
       {"speed_fraction", double_key(&RobotConfig::speed_fraction, 1e-3, 1.0)},
       {"results_path", string_key(&RobotConfig::results_path)},
+      {"predict_every_tick",
+       [](const std::string& v, RobotConfig& c) -> std::string {
+         if (v == "yes" || v == "true" || v == "1") {
+           c.predict_every_tick = true;
+         } else if (v == "no" || v == "false" || v == "0") {
+           c.predict_every_tick = false;
+         } else {
+           return "'yes' or 'no'";
+         }
+         return {};
+       }},
   };
   return table;
 }

@@ -46,8 +46,9 @@ struct RobotConfig {
   std::string trajectory_file;  ///< CSV: one point per line, 6 joint positions
   int passes = 2;
   double settle_ms = 20.0;
-  double speed_fraction = 0.8;  ///< ramp speed as a fraction of max_rate
-  std::string results_path;     ///< CSV of every measured point ("" = none)
+  double speed_fraction = 0.8;     ///< ramp speed as a fraction of max_rate
+  bool predict_every_tick = true;  ///< also predict at the measured joints every cycle
+  std::string results_path;        ///< CSV of every measured point ("" = none)
 
   /// The drives' scaling table for the CiA 402 master (names and units from the CTR table).
   void joint_scales(hal::canopen::JointScale (&out)[kRobotJoints]) const noexcept;

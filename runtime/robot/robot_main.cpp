@@ -46,6 +46,8 @@ constexpr const char* kUsage =
     "                   problem\n"
     "  --ticks N        stop after N loop cycles (0 = when the trajectory is done)\n";
 
+constexpr int kWorkspacePoints = 600;  // ExperimentOptions::workspace_points
+
 struct Args {
   std::string config;
   bool check = false;
@@ -82,9 +84,12 @@ bool trajectory_points(const robot::RobotConfig& c, std::vector<ctr::JointVector
                        std::string& error) {
   out.clear();
   if (c.trajectory == robot::TrajectorySource::Workspace) {
+    // The first trajectory_points of the paper's workspace trajectory (600 points, the same
+    // path as ogpoe-ctr-experiments --points N).
+    const int n = c.trajectory_points > kWorkspacePoints ? c.trajectory_points : kWorkspacePoints;
+    out.resize(static_cast<std::size_t>(n));
+    ctr::workspace_trajectory(ctr::rucker2010_design(), ctr::JointLimits{}, out.data(), n);
     out.resize(static_cast<std::size_t>(c.trajectory_points));
-    ctr::workspace_trajectory(ctr::rucker2010_design(), ctr::JointLimits{}, out.data(),
-                              c.trajectory_points);
     return true;
   }
   std::vector<std::vector<double>> rows;
@@ -239,6 +244,7 @@ int main(int argc, char** argv) {
   ac.init_samples = cfg.runtime.n_init;
   ac.period_ns = static_cast<std::int64_t>(period_ns);
   ac.settle_ns = static_cast<std::int64_t>(cfg.settle_ms * 1e6);
+  ac.predict_every_tick = cfg.predict_every_tick;
   for (int j = 0; j < robot::kRobotJoints; ++j)
     ac.speed[j] = cfg.speed_fraction * cfg.runtime.max_rate[j];
   for (int k = 0; k < 3; ++k) ac.base_in_tracker_m[k] = 1e-3 * cfg.tracker_base_mm[k];

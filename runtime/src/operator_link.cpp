@@ -39,7 +39,9 @@ std::string format_status(const RuntimeStatus& s) {
   std::ostringstream o;
   const RunState state = s.machine.state();
   o << "state: " << to_string(state) << "\n";
-  o << "reason: " << to_string(s.machine.stop_reason()) << "\n";
+  const Reason reason = s.machine.stop_reason();
+  o << "reason: " << to_string(reason) << "\n";
+  if (reason == Reason::IoError && s.io_fault[0] != '\0') o << "io_fault: " << s.io_fault << "\n";
   o << "ticks: " << s.ticks.load() << "\n";
   o << "overruns: " << s.overruns.load() << "\n";
   o << "io_errors: " << s.io_errors.load() << "\n";

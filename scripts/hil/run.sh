@@ -46,7 +46,7 @@ fi
 echo "hil: booting $(basename "$VMLINUZ") (${KARGS[*]:0:2}) under qemu, timeout ${QEMU_TIMEOUT_S}s"
 # -cpu max: the payload is built for the host's instruction set (OGPOE_TARGET_ARCH=auto may pick
 # x86-64-v3); QEMU >= 7.2's TCG emulates AVX2/FMA, its default qemu64 model does not.
-timeout "$QEMU_TIMEOUT_S" qemu-system-x86_64 -nographic -no-reboot -m 512M -smp 1 -nic none \
+timeout "$QEMU_TIMEOUT_S" qemu-system-x86_64 -nographic -no-reboot -m "${OGPOE_HIL_MEMORY:-512M}" -smp "${OGPOE_HIL_SMP:-1}" -nic none \
   -cpu "${HIL_QEMU_CPU:-max}" \
   "${KARGS[@]}" -initrd "$S/initrd.gz" \
   -append "console=ttyS0 panic=-1 quiet testtimeout=$GUEST_TIMEOUT_S" </dev/null > "$S/console.log" 2>&1

@@ -184,6 +184,15 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--only: free or load\n");
         return 2;
       }
+    } else if (std::strcmp(argv[i], "--points") == 0 && has_value) {
+      // The first N points of the workspace trajectory (the HIL comparison with ogpoe-robot).
+      o.points_limit = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--passes") == 0 && has_value) {
+      o.passes = std::atoi(argv[++i]);
+      if (o.passes < 1 || o.passes > 2) {
+        std::fprintf(stderr, "--passes: 1 or 2\n");
+        return 2;
+      }
     } else if (std::strcmp(argv[i], "--tracker-seed") == 0 && has_value) {
       o.tracker_seed = std::strtoull(argv[++i], nullptr, 0);
     } else if (std::strcmp(argv[i], "--realtime") == 0) {
@@ -226,7 +235,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: %s [--realtime | --direct] [--quick] [--csv-dir DIR] [--learned-mean "
+          "usage: %s [--realtime | --direct] [--quick] [--points N] [--passes 1|2] [--csv-dir DIR] "
+          "[--learned-mean "
           "constant|linear] [--signal-variance-upper MM2] [--lambda L] [--alpha-scale RAD] "
           "[--beta-scale M] [--max-iterations N] [--no-tick-predictions] [--learned|--hybrid|--gp "
           "KEY=VALUE]...\n",

@@ -235,6 +235,9 @@ class TimedIo final : public rt::RobotIo {
     if (dc > kPeriodNs) ++over_budget_cpu;
     return r;
   }
+  void describe_fault(char* out, std::size_t size) const noexcept override {
+    io_.describe_fault(out, size);
+  }
   Durations cycle, cycle_cpu;
   std::uint64_t over_budget = 0, over_budget_cpu = 0;
 

@@ -83,8 +83,23 @@ TEST(Cia402Robustness, BusOffIsReportedAsTheCause) {
   EXPECT_TRUE(rig.run_until([&] { return rig.master.running(); }, 3000));
 }
 
-TEST(Cia402Robustness, ErrorPassiveIsDecodedButNotFatal) {
+TEST(Cia402Robustness, ErrorPassiveIsASafeStopByDefault) {
   Cia402Rig rig;
+  ASSERT_TRUE(rig.bring_up());
+  const std::uint8_t d[8] = {0, hal::linux_can_err::kCrtlTxPassive, 0, 0, 0, 0, 135, 0};
+  rig.net.inject_error_frame(
+      *rig.master_port,
+      hal::linux_can_err::kFlag | hal::linux_can_err::kCrtl | hal::linux_can_err::kCnt, d);
+  rig.step();
+  EXPECT_EQ(rig.master.state(), co::MasterState::Faulted);
+  EXPECT_EQ(rig.master.fault().cause, co::FaultCause::BusErrorPassive);
+  EXPECT_EQ(rig.master.fault().bus.state, hal::CanBusState::ErrorPassive);
+  EXPECT_STREQ(co::to_string(co::FaultCause::BusErrorPassive), "bus error-passive");
+}
+
+TEST(Cia402Robustness, ErrorPassiveIsDecodedButNotFatalWhenConfigured) {
+  Cia402Rig rig;
+  rig.config.fault_on_error_passive = false;
   ASSERT_TRUE(rig.bring_up());
   const std::uint8_t d[8] = {0, hal::linux_can_err::kCrtlTxPassive, 0, 0, 0, 0, 135, 0};
   rig.net.inject_error_frame(

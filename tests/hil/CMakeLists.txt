@@ -13,9 +13,9 @@ endif()
 set(OGPOE_HIL_PAYLOAD ogpoe_hil_master ogpoe_hil_drives ogpoe_hil_tracker ogpoe_hil_candump_check
     ogpoe_hil_socketcan)
 
-foreach(prog IN ITEMS master drives tracker candump_check socketcan)
+foreach(prog IN ITEMS master drives tracker candump_check socketcan ctr_tracker can_error)
   add_executable(ogpoe_hil_${prog} hil_${prog}.cpp)
-  target_link_libraries(ogpoe_hil_${prog} PRIVATE ogpoe::hal ogpoe::sim_devices)
+  target_link_libraries(ogpoe_hil_${prog} PRIVATE ogpoe::hal ogpoe::sim_devices ogpoe::ctr)
   ogpoe_apply_warnings(ogpoe_hil_${prog})
   # Static: the guest is a busybox initramfs without a C++ runtime.
   target_link_options(ogpoe_hil_${prog} PRIVATE -static)
@@ -32,3 +32,21 @@ add_test(NAME hil_qemu_vcan
           ${_hil_bins})
 # Skipped (77) when qemu or a Debian package is unavailable, with the reason printed.
 set_tests_properties(hil_qemu_vcan PROPERTIES LABELS hil TIMEOUT 180 SKIP_RETURN_CODE 77)
+
+# The robot test: ogpoe-robot itself (static, as installed) with the drives and the CTR tracker
+# as separate processes, the fault runs, and the comparison with the in-process lock-step run.
+if(TARGET ogpoe-robot AND TARGET ogpoe-ctr-experiments)
+  target_link_options(ogpoe_opview PRIVATE -static)
+  add_test(NAME hil_qemu_robot
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/hil/robot.sh
+            --scratch ${CMAKE_BINARY_DIR}/hil-scratch-robot
+            --reference $<TARGET_FILE:ogpoe-ctr-experiments>
+            --steps ${CMAKE_CURRENT_SOURCE_DIR}/guest/robot_steps.sh
+            $<TARGET_FILE:ogpoe-robot> $<TARGET_FILE:ogpoe_opview>
+            $<TARGET_FILE:ogpoe_hil_drives> $<TARGET_FILE:ogpoe_hil_ctr_tracker>
+            $<TARGET_FILE:ogpoe_hil_can_error> ${CMAKE_CURRENT_SOURCE_DIR}/guest/robot-hil.conf)
+  # One guest at a time: each takes both cores under TCG.
+  set_tests_properties(hil_qemu_robot PROPERTIES LABELS hil TIMEOUT 1200 SKIP_RETURN_CODE 77
+                       RESOURCE_LOCK qemu_guest)
+  set_tests_properties(hil_qemu_vcan PROPERTIES RESOURCE_LOCK qemu_guest)
+endif()

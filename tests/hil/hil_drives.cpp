@@ -1,12 +1,16 @@
 // Six simulated CiA 402 drives (nodes 1..6) on a SocketCAN interface, until SIGTERM or
 // --seconds. Optional fault injection: --fault-node N --fault-at-sync K injects EMCY 0x2310
 // (overcurrent) on node N after it has seen K SYNCs (deterministic: counted in SYNCs).
-//   ogpoe_hil_drives vcan0 [--seconds 60] [--fault-node 3 --fault-at-sync 2500]
+// --ctr-home starts the drives at the CTR's home configuration (sim/ctr rucker2010_home, the
+// start of ogpoe-robot's and the in-process experiment's runs) instead of zero counts.
+//   ogpoe_hil_drives vcan0 [--seconds 60] [--fault-node 3 --fault-at-sync 2500] [--ctr-home]
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 
 #include "hil_common.hpp"
+#include "ogpoe/ctr/design.hpp"
+#include "ogpoe/hal/canopen/cia402_master.hpp"
 #include "ogpoe/hal/socketcan_bus.hpp"
 #include "ogpoe/sim/cia402_drive.hpp"
 
@@ -34,7 +38,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   sim::SimDriveChain chain;
-  chain.add_ctr_drives();
+  std::int32_t home_counts[hal::canopen::kCtrJoints];
+  const ctr::JointVector home = ctr::rucker2010_home();
+  for (std::size_t j = 0; j < hal::canopen::kCtrJoints; ++j)
+    home_counts[j] = hal::canopen::kCtrJointTable[j].to_counts(home(static_cast<Eigen::Index>(j)));
+  chain.add_ctr_drives(hil::has_flag(argc, argv, "--ctr-home") ? home_counts : nullptr);
   hal::LinuxClock clock;
   const std::uint64_t t_end = clock.now_ns() + static_cast<std::uint64_t>(seconds * 1e9);
   bool injected = false;

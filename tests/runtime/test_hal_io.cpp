@@ -13,6 +13,7 @@
 #include "ogpoe/hal/sim_serial.hpp"
 #include "ogpoe/runtime/hal_io.hpp"
 #include "ogpoe/runtime/loopback_plant.hpp"
+#include "ogpoe/runtime/operator_link.hpp"
 #include "ogpoe/runtime/runtime.hpp"
 #include "ogpoe/sim/cia402_drive.hpp"
 #include "ogpoe/sim/ndi_tracker.hpp"
@@ -167,6 +168,13 @@ TEST(HalRobotIo, DriveFaultMidMotionIsAnIoFaultWithTheCauseInTheMaster) {
   EXPECT_EQ(w.master.fault().cause, canopen::FaultCause::DriveFault);
   EXPECT_EQ(w.master.fault().joint, 2u);
   EXPECT_GE(rt2.status().machine.recent(0).time_ns, ctx.at);
+  // The cause reaches the operator's status text (ogpoe_opview status), not only the master.
+  const std::string why = rt2.status().io_fault;
+  EXPECT_NE(why.find("drives: drive fault, joint 2 (tube3_translation_m), EMCY 0x2310"),
+            std::string::npos)
+      << why;
+  EXPECT_NE(format_status(rt2.status()).find("io_fault: drives: drive fault"), std::string::npos)
+      << format_status(rt2.status());
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 
 #include "ogpoe/hal/canopen/cia402_master.hpp"
 #include "ogpoe/hal/clock.hpp"
@@ -88,6 +89,22 @@ class HalRobotIo final : public RobotIo {
         if (!master_.set_target(j, command.position[j])) ++rejected_targets_;
     master_.cycle();
     return master_.state() == hal::canopen::MasterState::Faulted ? IoResult::Error : IoResult::Ok;
+  }
+
+  /// The master's latched fault (cause, joint, EMCY code and text, bus state) or the tracker's.
+  void describe_fault(char* out, std::size_t size) const noexcept override {
+    namespace co = hal::canopen;
+    if (size == 0) return;
+    out[0] = '\0';
+    if (master_.state() == co::MasterState::Faulted) {
+      const co::MasterFault& f = master_.fault();
+      std::snprintf(out, size, "drives: %s, joint %zu (%s), EMCY 0x%04X %s, bus %s",
+                    co::to_string(f.cause), f.joint, master_.scale(f.joint).name, f.emcy_code,
+                    f.emcy_code != 0 ? co::emcy_text(f.emcy_code) : "",
+                    hal::to_string(f.bus.state));
+    } else if (tracker_.state() == hal::ndi::TrackerState::Error) {
+      std::snprintf(out, size, "tracker: %s", hal::ndi::to_string(tracker_.error()));
+    }
   }
 
   hal::canopen::Cia402Master& master() noexcept { return master_; }

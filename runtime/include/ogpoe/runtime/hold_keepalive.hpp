@@ -55,6 +55,9 @@ class HoldKeepaliveIo final : public RobotIo {
     return io_.read(joints, tracker);
   }
   IoResult write(const JointCommand& command) noexcept override { return io_.write(command); }
+  void describe_fault(char* out, std::size_t size) const noexcept override {
+    io_.describe_fault(out, size);
+  }
 
  private:
   static std::int64_t now_ns() noexcept {

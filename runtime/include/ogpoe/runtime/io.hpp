@@ -4,6 +4,7 @@
 // Every call is made from the RT thread: implementations must be non-blocking and allocation-free.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace ogpoe::runtime {
@@ -43,6 +44,12 @@ class RobotIo {
   virtual IoResult read(JointState& joints, TrackerSample& tracker) noexcept = 0;
   /// Sends the (already safety-checked) command.
   virtual IoResult write(const JointCommand& command) noexcept = 0;
+  /// After a read/write returned Error: the device's own cause in words ("drives: DriveFault
+  /// joint 2 ..."), NUL-terminated within `size` bytes; empty if none is known. Called once per
+  /// run, on the RT thread, when the I/O fault latches: bounded, allocation-free.
+  virtual void describe_fault(char* out, std::size_t size) const noexcept {
+    if (size > 0) out[0] = '\0';
+  }
 };
 
 }  // namespace ogpoe::runtime

@@ -222,6 +222,10 @@ class RtLoop {
   /// A failed read or write: counted, hold from now on, latched I/O fault.
   void io_fault(std::int64_t t_ns) noexcept {
     add(p_.status.io_errors, 1);
+    if (!io_fault_described_) {  // once: readers may be reading it after the first fault
+      p_.io.describe_fault(p_.status.io_fault, sizeof(p_.status.io_fault));
+      io_fault_described_ = true;
+    }
     safety_.latch(Reason::IoError);
     p_.status.machine.fault(Reason::IoError, tick_, t_ns);
   }
@@ -283,6 +287,7 @@ class RtLoop {
   std::uint32_t init_frame_ = 0xFFFFFFFFU;
   int collected_ = 0;
   bool init_started_ = false;
+  bool io_fault_described_ = false;
   std::int64_t init_done_ns_ = 0;
 };
 

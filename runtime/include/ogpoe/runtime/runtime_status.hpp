@@ -40,6 +40,10 @@ struct RuntimeStatus {
   std::atomic<std::uint64_t> checkpoint_failures{0};
   std::atomic<std::uint64_t> checkpoint_sequence{0};
   std::atomic<bool> resumed{false};
+  /// The I/O fault's cause (RobotIo::describe_fault). Written once by the RT loop before it
+  /// publishes Reason::IoError (the state machine's release store); read it only after seeing
+  /// that reason.
+  char io_fault[128] = {};
   // requests into the RT loop (any thread; async-signal-safe: lock-free atomics)
   std::atomic<bool> stop_requested{false};
 };

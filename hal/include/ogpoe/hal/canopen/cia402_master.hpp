@@ -55,6 +55,8 @@ struct MasterConfig {
   std::uint32_t pdo_timeout_ms = 200;         ///< no TPDO1 for this long while running: fault
   std::uint32_t following_error_window_counts = 40960;  ///< written to 0x6065
   std::uint8_t max_fault_resets = 2;  ///< fault-reset attempts per joint while enabling
+  /// Safe stop when the controller reports error-passive (not only at bus-off).
+  bool fault_on_error_passive = true;
 };
 
 enum class MasterState : std::uint8_t {
@@ -80,6 +82,7 @@ enum class FaultCause : std::uint8_t {
   SdoTimeout,        ///< a drive did not answer a configuration transfer
   StateTimeout,      ///< a power-state transition did not happen in time
   ConfigMismatch,    ///< modes of operation display != csp after configuration
+  BusErrorPassive,   ///< the local controller went error-passive (fault_on_error_passive)
 };
 const char* to_string(FaultCause c) noexcept;
 

@@ -1,0 +1,151 @@
+#!/bin/sh
+# HIL payload of the robot test (tests/hil/CMakeLists.txt, hil_qemu_robot): the installed
+# ogpoe-robot binary against six simulated CiA 402 drives (a process on vcan0) and the simulated
+# NDI tracker of the CTR's true robot (a process serving a pty), in the PREEMPT_RT guest.
+# Each step prints "@@TEST <name> rc=<n>"; the exit status is the number of failed steps.
+# The free-space run prints "@@RESULT ..." for the host's comparison with the lock-step run.
+cd /tests || exit 100
+fails=0
+check() {  # check <name> <condition...>: one asserted fact
+  name=$1
+  shift
+  if "$@"; then rc=0; else rc=1; fi
+  echo "@@TEST $name rc=$rc"
+  [ "$rc" -eq 0 ] || fails=$((fails + 1))
+}
+has() { grep -q "$2" "$1"; }
+CONF=/tests/robot-hil.conf
+POINTS=${POINTS:-24}
+start_devices() {  # start_devices [drive options]: fresh drives at the CTR home + tracker
+  ./ogpoe_hil_drives vcan0 --seconds 600 --ctr-home "$@" > /tmp/drives.log 2>&1 &
+  DRIVES=$!
+  ./ogpoe_hil_ctr_tracker vcan0 --link /tmp/ndi-tty > /tmp/tracker.log 2>&1 &
+  TRACKER=$!
+  usleep 300000
+}
+stop_devices() {
+  kill "$DRIVES" "$TRACKER" 2>/dev/null
+  wait "$DRIVES" "$TRACKER" 2>/dev/null
+}
+robot() {  # robot <log> [options]: ogpoe-robot in the background, pid in $ROBOT
+  log=$1
+  shift
+  ./ogpoe-robot --config $CONF "$@" > "$log" 2>&1 &
+  ROBOT=$!
+}
+status() { ./ogpoe_opview --socket /tmp/operator.sock status 2>/dev/null; }
+wait_for() {  # wait_for <seconds> <command...>: poll every 0.2 s
+  n=$(( $1 * 5 ))
+  shift
+  while [ "$n" -gt 0 ]; do
+    "$@" && return 0
+    usleep 200000
+    n=$((n - 1))
+  done
+  return 1
+}
+learning() { status | grep -q "^state: learning"; }
+batches_over() { b=$(status | sed -n 's/^batches: \([0-9]*\).*/\1/p'); [ -n "$b" ] && [ "$b" -gt "$1" ]; }
+ckpts() { ls /tmp/ckpt 2>/dev/null | grep -c '\.bin$'; }
+last_ckpt() { ls /tmp/ckpt 2>/dev/null | grep '\.bin$' | sort | tail -1; }
+
+check config_ok ./ogpoe-robot --config $CONF --check-config
+
+# 1. Free space: the first $POINTS workspace points, once, from scratch.
+rm -rf /tmp/ckpt
+sed "s/^trajectory = workspace/trajectory = workspace\ntrajectory_points = $POINTS/" $CONF > /tmp/free.conf
+start_devices
+./ogpoe-robot --config /tmp/free.conf > /tmp/free.log 2>&1
+rc=$?
+cat /tmp/free.log
+check free_space_exit_0 [ "$rc" -eq 0 ]
+check free_space_end_of_run has /tmp/free.log "^reason: end of run"
+check free_space_all_points has /tmp/free.log "^points measured $POINTS of $POINTS"
+check free_space_results [ "$(wc -l < /tmp/results.csv)" -eq $((POINTS + 1)) ]
+check free_space_final_checkpoint [ "$(ckpts)" -ge 1 ]
+echo "@@RESULT points=$POINTS $(grep '^mean error' /tmp/free.log | tr '\n' ' ')"
+stop_devices
+cat /tmp/tracker.log
+
+# 2. SIGTERM mid-run: orderly stop (reason signal) and a final checkpoint newer than the last.
+start_devices
+before=$(last_ckpt)
+robot /tmp/term.log
+wait_for 60 learning
+wait_for 60 batches_over 3
+kill -TERM "$ROBOT"
+wait "$ROBOT"
+rc=$?
+cat /tmp/term.log
+check sigterm_resumed has /tmp/term.log "resumed from a checkpoint"
+check sigterm_exit_0 [ "$rc" -eq 0 ]
+check sigterm_reason_signal has /tmp/term.log "^reason: SIGINT/SIGTERM"
+check sigterm_final_checkpoint [ "$(last_ckpt)" \> "$before" ]
+
+# 3. SIGKILL mid-run: the restart resumes from the last checkpoint on disk.
+robot /tmp/kill.log
+wait_for 60 learning
+wait_for 60 batches_over 3
+usleep 2500000  # one periodic checkpoint (checkpoint_period_s = 2)
+kill -KILL "$ROBOT"
+wait "$ROBOT" 2>/dev/null
+killed_at=$(last_ckpt)
+echo "after SIGKILL: newest checkpoint $killed_at"
+robot /tmp/restart.log
+wait_for 60 learning
+check sigkill_restart_resumes has /tmp/restart.log "resumed from a checkpoint"
+status | grep -E "^(state|checkpoints|batches)"
+kill -TERM "$ROBOT"
+wait "$ROBOT"
+check sigkill_restart_orderly [ $? -eq 0 ]
+stop_devices
+
+# 4. A drive's EMCY mid-motion: safe hold, fault state, the cause in ogpoe_opview.
+start_devices --fault-node 3 --fault-at-sync 8000
+robot /tmp/emcy.log
+wait_for 90 sh -c "./ogpoe_opview --socket /tmp/operator.sock status 2>/dev/null | grep -q '^state: fault'"
+status > /tmp/emcy.status
+cat /tmp/emcy.status
+wait "$ROBOT"
+rc=$?
+cat /tmp/emcy.log
+check emcy_fault_state has /tmp/emcy.status "^state: fault"
+check emcy_cause_in_opview has /tmp/emcy.status "io_fault: drives: drive fault, joint 2 (tube3_translation_m), EMCY 0x2310"
+check emcy_exit_1 [ "$rc" -eq 1 ]
+stop_devices
+
+# 5. The tracker process killed (pty closed): hold and fault, the cause in opview.
+start_devices
+robot /tmp/trk.log
+wait_for 60 learning
+kill -KILL "$TRACKER"
+wait_for 30 sh -c "./ogpoe_opview --socket /tmp/operator.sock status 2>/dev/null | grep -q '^state: fault'"
+status > /tmp/trk.status
+cat /tmp/trk.status
+wait "$ROBOT"
+rc=$?
+cat /tmp/trk.log
+check tracker_lost_fault has /tmp/trk.status "^state: fault"
+check tracker_lost_cause grep -qE "^(reason: tracker sample stale|io_fault: tracker)" /tmp/trk.status
+check tracker_lost_exit_1 [ "$rc" -eq 1 ]
+stop_devices
+
+# 6./7. CAN error-passive and bus-off reported by the controller: hold and fault.
+for kind in passive busoff; do
+  start_devices
+  robot /tmp/can-$kind.log
+  wait_for 60 learning
+  ./ogpoe_hil_can_error vcan0 $kind
+  wait_for 30 sh -c "./ogpoe_opview --socket /tmp/operator.sock status 2>/dev/null | grep -q '^state: fault'"
+  status > /tmp/can-$kind.status
+  cat /tmp/can-$kind.status
+  wait "$ROBOT"
+  rc=$?
+  cat /tmp/can-$kind.log
+  [ $kind = passive ] && want="bus error-passive" || want="bus-off"
+  check can_${kind}_fault has /tmp/can-$kind.status "^state: fault"
+  check can_${kind}_cause has /tmp/can-$kind.status "io_fault: drives: $want"
+  check can_${kind}_exit_1 [ "$rc" -eq 1 ]
+  stop_devices
+done
+exit "$fails"
