@@ -91,6 +91,8 @@ Status ExpertTrainer<D, M, R, MaxN>::update(Expert& expert, const double* X, con
   bound_.subtract_mean(expert.mean_function);
   if (expert.has_posterior) {
     bound_.set_old_posterior(expert.Z, expert.P, expert.H, expert.const_term);
+    // Frozen Z: the update keeps the expert's own inducing inputs, so Z_b == Z_a exactly.
+    bound_.set_shared_inducing(options.freeze_inducing);
     if (options.forgetting < 1.0)
       bound_.temper_old_posterior(std::pow(options.forgetting, static_cast<double>(n)));
   } else {

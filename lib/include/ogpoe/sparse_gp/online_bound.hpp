@@ -79,6 +79,7 @@ class OnlineBound {
     Ha_ = Ha;
     const_a_ = c;
     has_old_ = true;
+    shared_inducing_ = false;  // set_shared_inducing after this call
   }
   /// Raises the old data's Gaussian pseudo-likelihood q_old(a) / p_old(a) to the power g in
   /// (0, 1] (forgetting, docs/math.md 6): its natural parameters P_a, H_a and its constant scale
@@ -88,7 +89,17 @@ class OnlineBound {
     Ha_ *= g;
     const_a_ *= g;
   }
-  void clear_old_posterior() noexcept { has_old_ = false; }
+  void clear_old_posterior() noexcept {
+    has_old_ = false;
+    shared_inducing_ = false;
+  }
+  /// The new inducing inputs are the old ones, held fixed (frozen Z): u_b and u_a are then the
+  /// same inducing variables, u = f(Z) + jitter noise, so their cross-covariance K_ba is K_bb
+  /// *with* its jitter (docs/math.md 2, "Frozen inducing inputs"). Without this, K_ba = k(Z, Z)
+  /// lacks the jitter that K_bb and K_aa carry, and every update shrinks the old information by
+  /// (1 - eps/lambda_i)^2 along each eigenvector of K_aa: a frozen-Z stream no longer equals one
+  /// batch fit at the same jitter. Only valid while Z == Z_a (the gradient in Z ignores the tie).
+  void set_shared_inducing(bool shared) noexcept { shared_inducing_ = shared; }
   bool has_old_posterior() const noexcept { return has_old_; }
 
   int batch_size() const noexcept { return n_; }
@@ -124,6 +135,7 @@ class OnlineBound {
   MatMR Ha_ = MatMR::Zero();
   double const_a_ = 0.0;
   bool has_old_ = false;
+  bool shared_inducing_ = false;
 
   MatMM Kbb_, Lb_, Lbinv_, Gf_, G_, Kba_, Psia_, PsiaP_, LD_, LDinv_, Kaa_, Apinv_, Cvar_;
   MatMM Kbb_bar_, Kba_bar_, KbaP_, tmpMM_, tmpMM2_;
@@ -175,7 +187,11 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   G_ = Gf_;
   C_.noalias() = isn2 * (Kbf * Y);  // B3: c = K_bf Y / sn2 + K_ba H_a
   if (has_old_) {
-    kern.cross(Z, Za_, Kba_);
+    if (shared_inducing_) {
+      Kba_ = Kbb_;  // the same variables: Cov(u_b, u_a) = K_bb + jitter (set_shared_inducing)
+    } else {
+      kern.cross(Z, Za_, Kba_);
+    }
     Psia_.noalias() = Lbinv_.template triangularView<Lower>() * Kba_;
     PsiaP_.noalias() = Psia_ * Pa_;
     G_.noalias() += PsiaP_ * Psia_.transpose();
@@ -197,8 +213,16 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   F = -0.5 * n * Rd * (kLog2Pi + theta.log_sn2) - 0.5 * isn2 * yy - Rd * log_det_LD +
       0.5 * u_.squaredNorm() - 0.5 * Rd * isn2 * n * sf2 + 0.5 * Rd * trace_Gf;
   if (has_old_) {
-    kern.cross(Za_, Za_, Kaa_);
-    Kaa_.diagonal().array() += jitter_relative * sf2;
+    // K_aa: the prior covariance of the old inducing values under the current theta. The
+    // jitter is a device of the K_bb factorisation only (docs/math.md 2): a jitter here would add
+    // -R/2 eps sf2 tr(P_a) to F, a spurious pull on sf2 that grows with the old precision P_a
+    // (huge when the old K_aa was ill-conditioned). With shared (frozen) inducing variables
+    // K_aa = K_ab = K_bb with its jitter, and the trace term vanishes as it must.
+    if (shared_inducing_) {
+      Kaa_ = Kbb_;
+    } else {
+      kern.cross(Za_, Za_, Kaa_);
+    }
     // tr(P_a Q_aa) with Q_aa = Psi_a' Psi_a: by cyclicity tr(Psi_a P_a Psi_a') = <Psi_a P_a,
     // Psi_a>.
     const double trace_PaQaa = PsiaP_.cwiseProduct(Psia_).sum();
