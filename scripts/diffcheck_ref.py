@@ -78,6 +78,7 @@ def main():
     out["seed"] = a.seed
     out["hyper_first"] = rec["hyper_first"]
     out["hyper_last"] = data_units(model.experts[0].theta)
+    out["expert_hyper"] = [data_units(e.theta) for e in model.experts]
     print(json.dumps(out))
 
 

@@ -117,15 +117,16 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   std::vector<double> update_ms, free_energy;
   // The first expert's hyperparameters (data units: sf2, l_1..l_D, sn2) after the first and the
   // last batch (differential checks, scripts/diffcheck.sh).
-  auto first_hyper = [&]() {
+  auto expert_hyper = [&](int k) {
     std::vector<double> h;
-    if (model->experts() == 0) return h;
-    const auto& th = model->expert(0).hyper;
+    if (model->experts() <= k) return h;
+    const auto& th = model->expert(k).hyper;
     h.push_back(std::exp(th.kernel.log_sf2) * out_scale2);
     for (int d = 0; d < D; ++d) h.push_back(std::exp(th.kernel.log_ell(d)) * x_std(d));
     h.push_back(std::exp(th.log_sn2) * out_scale2);
     return h;
   };
+  auto first_hyper = [&]() { return expert_hyper(0); };
   std::vector<double> hyper_first;
   std::vector<double> preq_se(R, 0.0);
   long preq_count = 0;
@@ -201,7 +202,12 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
     }
   }
   std::vector<double> rmse(R), nmse(R), mae(R), preq(R), expert_fe;
-  for (int k = 0; k < model->experts(); ++k) expert_fe.push_back(model->expert(k).last_free_energy);
+  std::string all_hyper = "[";  // every expert's theta, data units
+  for (int k = 0; k < model->experts(); ++k) {
+    expert_fe.push_back(model->expert(k).last_free_energy);
+    all_hyper += (k ? "," : "") + json_array(expert_hyper(k));
+  }
+  all_hyper += "]";
   for (int r = 0; r < R; ++r) {
     const auto ur = static_cast<std::size_t>(r);
     const double mu = Yte.row(r).mean();
@@ -215,13 +221,13 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
       "{\"rmse\":%s,\"nmse\":%s,\"mae\":%s,\"nlpd\":%.8g,\"experts\":%d,\"samples\":%ld,"
       "\"rejected\":%ld,\"capacity_hits\":%ld,\"train_seconds\":%.6g,\"update_ms\":%s,"
       "\"predict_us\":%s,\"free_energy\":%s%s%s,\"seed\":%ld,\"hyper_first\":%s,"
-      "\"hyper_last\":%s,\"expert_free_energy\":%s}\n",
+      "\"hyper_last\":%s,\"expert_free_energy\":%s,\"expert_hyper\":%s}\n",
       json_array(rmse).c_str(), json_array(nmse).c_str(), json_array(mae).c_str(),
       nlpd / (static_cast<double>(nt) * R), model->experts(), model->samples(), rejected,
       model->capacity_hits(), train_seconds, json_summary(summarize(update_ms)).c_str(),
       json_summary(summarize(predict_us)).c_str(), json_array(free_energy).c_str(),
       a.prequential ? ",\"prequential_rmse\":" : "", a.prequential ? json_array(preq).c_str() : "",
       a.seed, json_array(hyper_first).c_str(), json_array(first_hyper()).c_str(),
-      json_array(expert_fe).c_str());
+      json_array(expert_fe).c_str(), all_hyper.c_str());
   return 0;
 }
