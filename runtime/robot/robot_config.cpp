@@ -108,6 +108,7 @@ const std::map<std::string, Setter>& setters() {
        }},
       {"tracker_tool", int_key(&RobotConfig::tracker_tool, 0, 3)},
       {"tracker_reply_timeout_ms", int_key(&RobotConfig::tracker_reply_timeout_ms, 10, 60000)},
+      {"tracker_reopen_ms", int_key(&RobotConfig::tracker_reopen_ms, 100, 600000)},
       {"tracker_base_mm", number_list_key(&RobotConfig::tracker_base_mm, -1e4, 1e4, false)},
       {"predict_model",
        [](const std::string& v, RobotConfig& c) -> std::string {

@@ -35,6 +35,9 @@ struct RobotConfig {
   int tracker_tool = 0;
   std::uint32_t tracker_reply_timeout_ms = 200;
   double tracker_base_mm[3] = {0.0, 0.0, -300.0};  ///< robot base in the tracker frame
+  /// With tracker_loss = hold: after this long in tracker-hold the tracker's port is closed and
+  /// re-opened and the client started again (repeated at this interval while holding).
+  std::uint32_t tracker_reopen_ms = 2000;
   // learner
   PredictModel predict_model = PredictModel::Hybrid;  ///< what the loop's predict() serves
   double lambda = 3.75;

@@ -8,6 +8,9 @@
 // predict / move / measure / update cycle over a trajectory. SIGTERM / SIGINT: orderly stop
 // (hold, drives disabled, final checkpoint). Exit status: 0 after an orderly end (the stop
 // reason is printed), 1 on a start-up failure or a fault, 2 on a bad command line or config.
+#include <time.h>
+
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +19,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "ctr_learner.hpp"
@@ -163,6 +167,46 @@ void print_hal_state(const co::Cia402Master& master, const hal::ndi::NdiTrackerC
               static_cast<unsigned>(s.tx_error_count), static_cast<unsigned>(s.rx_error_count));
 }
 
+/// The tracker supervisor (tracker_loss = hold): while the loop holds for a lost tracker, takes
+/// the client and its port from the RT thread every tracker_reopen_ms, re-opens the device (it
+/// may be a new USB device or a new pty behind the same path), starts the client again and
+/// hands it back; the loop carries on with the first fresh frame (runtime.md, tracker-hold).
+void supervise_tracker(const robot::RobotConfig& cfg, const std::atomic<bool>& running,
+                       const rt::RuntimeStatus& status, rt::HalRobotIo& io,
+                       hal::TermiosSerialPort& port, hal::ndi::NdiTrackerClient& tracker,
+                       const hal::LinuxClock& clock, hal::ndi::TrackerConfig tc) {
+  const auto nap = [] {
+    timespec ts{0, 100000000};
+    nanosleep(&ts, nullptr);
+  };
+  const std::uint64_t interval = 1000000ULL * cfg.tracker_reopen_ms;
+  std::uint64_t hold_since = 0;
+  while (running.load()) {
+    nap();
+    if (status.machine.state() != rt::RunState::TrackerHold) {
+      hold_since = 0;
+      continue;
+    }
+    const std::uint64_t now = clock.now_ns();
+    if (hold_since == 0) hold_since = now;
+    if (now - hold_since < interval) continue;
+    io.request_tracker_release();
+    while (running.load() && !io.tracker_released()) nap();
+    if (!running.load()) break;
+    port.close();
+    const bool opened =
+        port.init(cfg.tracker_device.c_str(), cfg.tracker_baud) == hal::IoStatus::Ok;
+    if (opened) {
+      tracker.init(port, clock, tc);
+      tracker.start();
+    }
+    io.reattach_tracker();  // closed: the client just sees no data; the next attempt re-opens
+    std::fprintf(stderr, "ogpoe-robot: tracker lost: %s %s\n",
+                 opened ? "re-opened" : "cannot re-open", cfg.tracker_device.c_str());
+    hold_since = clock.now_ns();
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -250,6 +294,7 @@ int main(int argc, char** argv) {
   for (int k = 0; k < 3; ++k) ac.base_in_tracker_m[k] = 1e-3 * cfg.tracker_base_mm[k];
   auto app = std::make_unique<ex::TrajectoryApp>(ac, nullptr, design, rt_mean, home);
 
+  hal_io.set_tracker_recovery(cfg.runtime.tracker_loss_hold);
   rt::HoldKeepaliveIo io(hal_io);
   rt::Runtime<ex::CtrLearner> runtime(cfg.runtime, *learner, io, *app);
   if (!runtime.init(error)) {
@@ -271,7 +316,15 @@ int main(int argc, char** argv) {
                runtime.resumed_sequence() != 0 ? " (resumed from a checkpoint)" : "",
                cfg.runtime.operator_socket.empty() ? "" : " or: ogpoe_opview --socket ",
                cfg.runtime.operator_socket.c_str());
+  std::atomic<bool> running{true};
+  std::thread supervisor;
+  if (cfg.runtime.tracker_loss_hold)
+    supervisor = std::thread(supervise_tracker, std::cref(cfg), std::ref(running),
+                             std::cref(runtime.status()), std::ref(hal_io), std::ref(port),
+                             std::ref(tracker), std::cref(clock), tc);
   const int rc = runtime.run_realtime(args.ticks, true);
+  running.store(false);
+  if (supervisor.joinable()) supervisor.join();
   io.stop();
 
   // Orderly end on the bus: drives shut down and NMT stopped, the tracker stopped.

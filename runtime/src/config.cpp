@@ -184,6 +184,18 @@ const std::map<std::string, Setter>& setters() {
       {"rate_limit", action_key(&RuntimeConfig::rate_limit)},
       {"tracker_stale_ms", int_key(&RuntimeConfig::tracker_stale_ms, 1, 60000)},
       {"joint_stale_ms", int_key(&RuntimeConfig::joint_stale_ms, 1, 60000)},
+      {"tracker_loss",
+       [](const std::string& v, RuntimeConfig& c) -> std::string {
+         if (v == "fault") {
+           c.tracker_loss_hold = false;
+         } else if (v == "hold") {
+           c.tracker_loss_hold = true;
+         } else {
+           return "'fault' or 'hold'";
+         }
+         return {};
+       }},
+      {"tracker_hold_timeout_ms", int_key(&RuntimeConfig::tracker_hold_timeout_ms, 0, 86400000)},
       // Below the joint history's span (128 cycles: 128 ms at 1 kHz; runtime.md).
       {"tracker_latency_us", int_key(&RuntimeConfig::tracker_latency_us, 0, 100000)},
       {"checkpoint_dir", string_key(&RuntimeConfig::checkpoint_dir)},
@@ -207,6 +219,7 @@ SafetyLimits RuntimeConfig::safety_limits() const noexcept {
     s.max_rate_per_s[j] = max_rate[j];
   }
   s.tracker_stale_ns = tracker_stale_ms * 1000000;
+  s.tracker_stale_faults = !tracker_loss_hold;
   s.joint_stale_ns = joint_stale_ms * 1000000;
   s.saturation = saturation;
   s.rate = rate_limit;

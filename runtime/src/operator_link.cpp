@@ -41,6 +41,7 @@ std::string format_status(const RuntimeStatus& s) {
   o << "state: " << to_string(state) << "\n";
   const Reason reason = s.machine.stop_reason();
   o << "reason: " << to_string(reason) << "\n";
+  o << "last_transition: " << to_string(s.machine.last_reason()) << "\n";
   if (reason == Reason::IoError && s.io_fault[0] != '\0') o << "io_fault: " << s.io_fault << "\n";
   o << "ticks: " << s.ticks.load() << "\n";
   o << "overruns: " << s.overruns.load() << "\n";

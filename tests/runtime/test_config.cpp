@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "ogpoe/runtime/config.hpp"
 
@@ -127,6 +128,40 @@ TEST(Config, TrainerAndOverrunDefaults) {
   EXPECT_EQ(c.trainer_priority, 0) << "SCHED_OTHER: it must not starve the kernel's threads";
   EXPECT_EQ(c.trainer_cpu, -1);
   EXPECT_EQ(c.max_consecutive_overruns, 50u);
+}
+
+TEST(Config, TrackerLossPolicy) {
+  RuntimeConfig c;
+  ConfigError e;
+  EXPECT_FALSE(c.tracker_loss_hold) << "a lost tracker is a fault unless configured";
+  EXPECT_TRUE(c.safety_limits().tracker_stale_faults);
+  ASSERT_TRUE(parse_config("tracker_loss = hold\ntracker_hold_timeout_ms = 0\n", c, e))
+      << e.message;
+  EXPECT_TRUE(c.tracker_loss_hold);
+  EXPECT_EQ(c.tracker_hold_timeout_ms, 0);
+  EXPECT_FALSE(c.safety_limits().tracker_stale_faults) << "the RT loop supervises the tracker";
+  EXPECT_EQ(parse_error("tracker_loss = retry\n"),
+            "line 1: bad value 'retry' for tracker_loss: expected 'fault' or 'hold'");
+}
+
+TEST(Config, ParseAllReportsEveryProblem) {
+  RuntimeConfig c;
+  std::vector<ConfigError> errors;
+  EXPECT_FALSE(parse_config_all(
+      "bogus = 1\nperiod_us = 0\nrt_priority = 20\ntrainer_priority = 30\nn_init = 5\n"
+      "n_new = 9\n",
+      c, errors));
+  ASSERT_EQ(errors.size(), 4u);
+  EXPECT_EQ(errors[0].message, "line 1: unknown key 'bogus'");
+  EXPECT_EQ(errors[1].line, 2);
+  EXPECT_NE(errors[2].message.find("trainer_priority (30) must be below rt_priority (20)"),
+            std::string::npos);
+  EXPECT_NE(errors[3].message.find("n_init (5) must be >= n_new (9)"), std::string::npos);
+  // parse_config reports the first of them.
+  ConfigError first;
+  RuntimeConfig c2;
+  EXPECT_FALSE(parse_config("bogus = 1\nperiod_us = 0\n", c2, first));
+  EXPECT_EQ(first.message, "line 1: unknown key 'bogus'");
 }
 
 TEST(Config, MissingFileIsAnError) {

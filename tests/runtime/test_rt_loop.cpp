@@ -160,6 +160,96 @@ TEST(RtLoopLockstep, TrackerDropoutFaultsAndHoldsPosition) {
   EXPECT_EQ(st.ticks.load(), t.tick + 1 + cfg.stop_hold_cycles) << "holds, then exits";
 }
 
+// tracker_loss = hold: a dropout while learning holds position (no samples, the application not
+// stepped) and learning resumes with the first fresh frame; a hold longer than the timeout faults.
+struct DropoutWindow {
+  LoopbackPlant* plant;
+  std::int64_t off_ns;
+  std::int64_t on_ns;
+  const RuntimeStatus* status = nullptr;
+  // What the hold looked like 0.2 s and 0.4 s into the window.
+  double command[2] = {};
+  std::uint64_t pushed[2] = {};
+  RunState state[2] = {};
+  static void hook(void* c, std::int64_t t) noexcept {
+    auto* x = static_cast<DropoutWindow*>(c);
+    x->plant->set_tracker_enabled(t < x->off_ns || t >= x->on_ns);
+    for (int k = 0; k < 2; ++k)
+      if (x->status != nullptr && t == x->off_ns + 200'000'000LL * (k + 1)) {
+        x->command[k] = x->plant->last_command().position[0];
+        x->pushed[k] = x->status->samples_pushed.load();
+        x->state[k] = x->status->machine.state();
+      }
+  }
+};
+
+TEST(RtLoopLockstep, TrackerLossHoldPolicyHoldsThenRecovers) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.tracker_loss_hold = true;
+  cfg.tracker_hold_timeout_ms = 2000;
+  LockstepRun f(cfg);
+  ASSERT_TRUE(f.ok);
+  DropoutWindow w{&f.plant, 5'000'000'000LL, 6'000'000'000LL};  // 1 s without the tracker
+  w.status = &f.runtime.status();
+  f.clock.set_advance_hook(&DropoutWindow::hook, &w);
+  f.runtime.run_lockstep(f.clock, 8000);
+  const RuntimeStatus& st = f.runtime.status();
+  EXPECT_EQ(st.machine.state(), RunState::SafeStop);
+  EXPECT_EQ(st.machine.stop_reason(), Reason::EndOfRun);
+  // ... -> Learning -> TrackerHold (lost) -> Learning (recovered) -> SafeStop (end of run)
+  ASSERT_GE(st.machine.transitions(), 4u);
+  const Transition& lost = st.machine.recent(2);
+  const Transition& back = st.machine.recent(1);
+  EXPECT_EQ(lost.to, RunState::TrackerHold);
+  EXPECT_EQ(lost.reason, Reason::TrackerLost);
+  EXPECT_GE(lost.time_ns, 5'047'000'000LL);
+  EXPECT_LE(lost.time_ns, 5'051'000'000LL) << "detected within one cycle of the stale limit";
+  EXPECT_EQ(back.from, RunState::TrackerHold);
+  EXPECT_EQ(back.to, RunState::Learning);
+  EXPECT_EQ(back.reason, Reason::TrackerRecovered);
+  EXPECT_GE(back.time_ns, 6'000'000'000LL);
+  EXPECT_LE(back.time_ns, 6'004'000'000LL) << "recovered with the first fresh frame";
+  EXPECT_FALSE(is_fault(Reason::TrackerLost));
+  EXPECT_FALSE(is_fault(Reason::TrackerRecovered));
+  EXPECT_STREQ(to_string(RunState::TrackerHold), "tracker-hold");
+  // Learning went on after the hold: more samples than at its end.
+  EXPECT_GT(st.samples_pushed.load(), w.pushed[1]);
+}
+
+TEST(RtLoopLockstep, TrackerLossHoldPolicyHoldsStillAndFaultsAfterTheTimeout) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.tracker_loss_hold = true;
+  cfg.tracker_hold_timeout_ms = 500;
+  LockstepRun f(cfg);
+  ASSERT_TRUE(f.ok);
+  DropoutWindow w{&f.plant, 5'000'000'000LL, 1LL << 62};  // never back
+  w.status = &f.runtime.status();
+  f.clock.set_advance_hook(&DropoutWindow::hook, &w);
+  f.runtime.run_lockstep(f.clock, 8000);
+  // In the hold (5.05 s ..): the same command, no sample pushed.
+  EXPECT_EQ(w.state[0], RunState::TrackerHold) << "learning before the window, holding in it";
+  EXPECT_EQ(w.state[1], RunState::TrackerHold);
+  EXPECT_EQ(w.command[0], w.command[1]);
+  EXPECT_EQ(w.pushed[0], w.pushed[1]);
+  const RuntimeStatus& st = f.runtime.status();
+  EXPECT_EQ(st.machine.state(), RunState::Fault);
+  EXPECT_EQ(st.machine.stop_reason(), Reason::TrackerStale);
+  EXPECT_GE(st.machine.recent(0).time_ns, 5'550'000'000LL);
+  EXPECT_LE(st.machine.recent(0).time_ns, 5'552'000'000LL);
+}
+
+TEST(RtLoopLockstep, TrackerLossDuringInitialisationFaultsEvenWithTheHoldPolicy) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.tracker_loss_hold = true;
+  LockstepRun f(cfg);
+  ASSERT_TRUE(f.ok);
+  DropoutWindow w{&f.plant, 100'000'000LL, 1LL << 62};
+  f.clock.set_advance_hook(&DropoutWindow::hook, &w);
+  f.runtime.run_lockstep(f.clock, 1000);
+  EXPECT_EQ(f.runtime.status().machine.state(), RunState::Fault);
+  EXPECT_EQ(f.runtime.status().machine.stop_reason(), Reason::TrackerStale);
+}
+
 TEST(RtLoopLockstep, NonFiniteApplicationCommandFaults) {
   RuntimeConfig cfg = test::test_config();
   LockstepRun r(cfg);

@@ -6,16 +6,18 @@
 # The free-space run prints "@@RESULT ..." for the host's comparison with the lock-step run.
 cd /tests || exit 100
 fails=0
-check() {  # check <name> <condition...>: one asserted fact
-  name=$1
+check() {  # check <name> <condition...>: one asserted fact (leaves the caller's $rc alone)
+  local name=$1 r=0
   shift
-  if "$@"; then rc=0; else rc=1; fi
-  echo "@@TEST $name rc=$rc"
-  [ "$rc" -eq 0 ] || fails=$((fails + 1))
+  "$@" || r=1
+  echo "@@TEST $name rc=$r"
+  [ "$r" -eq 0 ] || fails=$((fails + 1))
 }
 has() { grep -q "$2" "$1"; }
 CONF=/tests/robot-hil.conf
-POINTS=${POINTS:-24}
+# The free-space run's length; scripts/hil/robot.sh runs the lock-step reference with the same.
+# 96 points: the mean error's spread over tracker-noise seeds is about +-7 % (docs/deploy.md).
+POINTS=96
 start_devices() {  # start_devices [drive options]: fresh drives at the CTR home + tracker
   ./ogpoe_hil_drives vcan0 --seconds 600 --ctr-home "$@" > /tmp/drives.log 2>&1 &
   DRIVES=$!
@@ -114,20 +116,35 @@ check emcy_cause_in_opview has /tmp/emcy.status "io_fault: drives: drive fault, 
 check emcy_exit_1 [ "$rc" -eq 1 ]
 stop_devices
 
-# 5. The tracker process killed (pty closed): hold and fault, the cause in opview.
+# 5. The tracker process killed (pty closed): stale detection and hold (tracker_loss = hold),
+# then a new tracker process behind the same path: the robot re-opens it and learns again.
 start_devices
 robot /tmp/trk.log
 wait_for 60 learning
+batches_over_at_loss=$(status | sed -n 's/^batches: \([0-9]*\).*/\1/p')
 kill -KILL "$TRACKER"
-wait_for 30 sh -c "./ogpoe_opview --socket /tmp/operator.sock status 2>/dev/null | grep -q '^state: fault'"
+wait "$TRACKER" 2>/dev/null
+wait_for 30 sh -c "./ogpoe_opview --socket /tmp/operator.sock status 2>/dev/null | grep -q '^state: tracker-hold'"
 status > /tmp/trk.status
 cat /tmp/trk.status
+usleep 1500000
+./ogpoe_hil_ctr_tracker vcan0 --link /tmp/ndi-tty > /tmp/tracker2.log 2>&1 &
+TRACKER=$!
+wait_for 90 learning
+status > /tmp/trk2.status
+cat /tmp/trk2.status
+wait_for 60 batches_over $((batches_over_at_loss + 2))
+recovered_batches=$?
+kill -TERM "$ROBOT"
 wait "$ROBOT"
 rc=$?
 cat /tmp/trk.log
-check tracker_lost_fault has /tmp/trk.status "^state: fault"
-check tracker_lost_cause grep -qE "^(reason: tracker sample stale|io_fault: tracker)" /tmp/trk.status
-check tracker_lost_exit_1 [ "$rc" -eq 1 ]
+check tracker_lost_holds has /tmp/trk.status "^state: tracker-hold"
+check tracker_lost_reason has /tmp/trk.status "^last_transition: tracker lost (holding)"
+check tracker_reopened has /tmp/trk.log "tracker lost: re-opened /tmp/ndi-tty"
+check tracker_recovered_learning has /tmp/trk2.status "^state: learning"
+check tracker_recovered_trains [ "$recovered_batches" -eq 0 ]
+check tracker_recovered_orderly_stop [ "$rc" -eq 0 ]
 stop_devices
 
 # 6./7. CAN error-passive and bus-off reported by the controller: hold and fault.

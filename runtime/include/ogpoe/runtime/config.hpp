@@ -57,6 +57,11 @@ struct RuntimeConfig {
   LimitAction saturation = LimitAction::Fault;
   LimitAction rate_limit = LimitAction::Fault;
   std::int64_t tracker_stale_ms = 50;
+  /// What a stale tracker does while learning: false = fault (latched, the default); true =
+  /// hold position (state tracker-hold, no training, the application paused) and carry on when
+  /// fresh frames come back; a fault after tracker_hold_timeout_ms (0 = hold for ever).
+  bool tracker_loss_hold = false;
+  std::int64_t tracker_hold_timeout_ms = 60000;
   std::int64_t joint_stale_ms = 20;
   /// The tracker's latency (measurement to the sample's edge timestamp): training samples pair
   /// the tracker with the joints interpolated at timestamp - latency (joint_history.hpp).

@@ -11,6 +11,7 @@
 // RT-safe after bring_up(): non-blocking, allocates never.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -64,8 +65,15 @@ class HalRobotIo final : public RobotIo {
   }
 
   IoResult read(JointState& joints, TrackerSample& tracker) noexcept override {
-    tracker_.poll();
-    take_tracker_sample();
+    TrackerLink link = link_.load(std::memory_order_acquire);
+    if (link == TrackerLink::ReleaseRequested) {  // hand the client and its port over
+      link_.store(TrackerLink::Released, std::memory_order_release);
+      link = TrackerLink::Released;
+    }
+    if (link == TrackerLink::Attached) {
+      tracker_.poll();
+      take_tracker_sample();
+    }
     const std::size_t n = master_.joint_count();
     std::uint64_t oldest = 0;
     for (std::size_t j = 0; j < n && j < static_cast<std::size_t>(kMaxJoints); ++j) {
@@ -76,7 +84,10 @@ class HalRobotIo final : public RobotIo {
     joints.timestamp_ns = static_cast<std::int64_t>(oldest);  // the stalest joint decides
     joints.valid = master_.running();
     tracker = sample_;
-    if (master_.state() == hal::canopen::MasterState::Faulted ||
+    if (master_.state() == hal::canopen::MasterState::Faulted) return IoResult::Error;
+    // With recovery, a failed tracker only stops the samples (the loop's tracker_loss = hold
+    // policy holds) until a non-RT thread has re-opened it.
+    if (!recovery_ && link == TrackerLink::Attached &&
         tracker_.state() == hal::ndi::TrackerState::Error)
       return IoResult::Error;
     return IoResult::Ok;
@@ -102,9 +113,30 @@ class HalRobotIo final : public RobotIo {
                     co::to_string(f.cause), f.joint, master_.scale(f.joint).name, f.emcy_code,
                     f.emcy_code != 0 ? co::emcy_text(f.emcy_code) : "",
                     hal::to_string(f.bus.state));
-    } else if (tracker_.state() == hal::ndi::TrackerState::Error) {
+    } else if (link_.load(std::memory_order_acquire) == TrackerLink::Attached &&
+               tracker_.state() == hal::ndi::TrackerState::Error) {
       std::snprintf(out, size, "tracker: %s", hal::ndi::to_string(tracker_.error()));
     }
+  }
+
+  // Tracker recovery (ogpoe-robot's tracker supervisor). The client and its port belong to the
+  // RT thread while Attached; a non-RT thread that wants to re-open them (the tracker was
+  // unplugged, its process restarted) asks for them, waits until the RT thread has let go, and
+  // gives them back when the client is started again:
+  //   request_tracker_release(); while (!tracker_released()) wait;
+  //   port.close(); port.init(...); client.init(...); client.start(); reattach_tracker();
+  /// Init-only: a tracker in Error is no I/O fault (use with tracker_loss = hold).
+  void set_tracker_recovery(bool on) noexcept { recovery_ = on; }
+  void request_tracker_release() noexcept {
+    TrackerLink expected = TrackerLink::Attached;
+    link_.compare_exchange_strong(expected, TrackerLink::ReleaseRequested,
+                                  std::memory_order_acq_rel);
+  }
+  bool tracker_released() const noexcept {
+    return link_.load(std::memory_order_acquire) == TrackerLink::Released;
+  }
+  void reattach_tracker() noexcept {
+    link_.store(TrackerLink::Attached, std::memory_order_release);
   }
 
   hal::canopen::Cia402Master& master() noexcept { return master_; }
@@ -124,8 +156,12 @@ class HalRobotIo final : public RobotIo {
     }
   }
 
+  enum class TrackerLink : std::uint8_t { Attached, ReleaseRequested, Released };
+
   hal::canopen::Cia402Master& master_;
   hal::ndi::NdiTrackerClient& tracker_;
+  std::atomic<TrackerLink> link_{TrackerLink::Attached};
+  bool recovery_ = false;
   std::size_t tool_;
   TrackerSample sample_{};
   std::uint64_t rejected_targets_ = 0;

@@ -56,7 +56,10 @@ class RtLoop {
         stop_hold_cycles_(cfg.stop_hold_cycles),
         safety_(cfg.safety_limits()),
         init_(cfg.init_motion()),
-        tracker_latency_ns_(cfg.tracker_latency_us * 1000) {}
+        tracker_latency_ns_(cfg.tracker_latency_us * 1000),
+        tracker_loss_hold_(cfg.tracker_loss_hold),
+        tracker_stale_ns_(cfg.tracker_stale_ms * 1000000),
+        tracker_hold_timeout_ns_(cfg.tracker_hold_timeout_ms * 1000000) {}
 
   void set_before_tick(Hook hook, void* context) noexcept {
     hook_ = hook;
@@ -130,6 +133,7 @@ class RtLoop {
     if (!safety_.armed()) {  // until the first valid joint state: propose where the robot is
       for (int j = 0; j < kD; ++j) out.command.position[j] = joints_.position[j];
     }
+    if (tracker_loss_hold_) tracker_supervision(new_frame, t_read);
     const RunState state = sm.state();
     if (state == RunState::Initialisation) {
       initialisation_step(model, t_read, out);
@@ -230,6 +234,31 @@ class RtLoop {
     p_.status.machine.fault(Reason::IoError, tick_, t_ns);
   }
 
+  /// tracker_loss = hold (the safety filter does not check the tracker then): a stale tracker
+  /// while learning holds position (TrackerHold: the application is not stepped, nothing is
+  /// trained) until a fresh frame arrives; while initialising, or held longer than the hold
+  /// timeout, it is the TrackerStale fault as without the policy.
+  void tracker_supervision(bool new_frame, std::int64_t now) noexcept {
+    if (!safety_.armed()) return;  // the filter's joint-state checks come first
+    StateMachine& sm = p_.status.machine;
+    const std::int64_t t_ref = tracker_.valid ? tracker_.timestamp_ns : safety_.armed_ns();
+    const bool stale = now - t_ref > tracker_stale_ns_;
+    const RunState s = sm.state();
+    if (s == RunState::Learning && stale) {
+      sm.tracker_hold(tick_, now);
+      hold_since_ns_ = now;
+    } else if (s == RunState::Initialisation && stale) {
+      safety_.latch(Reason::TrackerStale);
+      sm.fault(Reason::TrackerStale, tick_, now);
+    } else if (s == RunState::TrackerHold && !stale && new_frame) {
+      sm.tracker_recovered(tick_, now);
+    } else if (s == RunState::TrackerHold && tracker_hold_timeout_ns_ > 0 &&
+               now - hold_since_ns_ > tracker_hold_timeout_ns_) {
+      safety_.latch(Reason::TrackerStale);
+      sm.fault(Reason::TrackerStale, tick_, now);
+    }
+  }
+
   void initialisation_step(const Snapshot* model, std::int64_t now, StepOutput& out) noexcept {
     RuntimeStatus& st = p_.status;
     if (!init_started_) {
@@ -276,6 +305,10 @@ class RtLoop {
   SafetyFilter safety_;
   InitMotion init_;
   std::int64_t tracker_latency_ns_;
+  bool tracker_loss_hold_;
+  std::int64_t tracker_stale_ns_;
+  std::int64_t tracker_hold_timeout_ns_;
+  std::int64_t hold_since_ns_ = 0;
   Hook hook_ = nullptr;
   void* hook_context_ = nullptr;
   std::uint64_t tick_ = 0;

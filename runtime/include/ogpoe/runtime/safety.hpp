@@ -23,7 +23,10 @@ struct SafetyLimits {
   double max_position[kMaxJoints] = {};      ///< [m] / [rad]
   double max_rate_per_s[kMaxJoints] = {};    ///< [m/s] / [rad/s]
   std::int64_t tracker_stale_ns = 50000000;  ///< tracker sample older than this -> fault
-  std::int64_t joint_stale_ns = 20000000;    ///< joint state older than this -> fault
+  /// false: the filter does not check the tracker (the RT loop's tracker_loss = hold policy
+  /// holds and recovers instead, runtime.md).
+  bool tracker_stale_faults = true;
+  std::int64_t joint_stale_ns = 20000000;  ///< joint state older than this -> fault
   LimitAction saturation = LimitAction::Fault;
   LimitAction rate = LimitAction::Fault;
 };
@@ -92,7 +95,7 @@ class SafetyFilter {
         }
       }
     }
-    if (r == Reason::None) {
+    if (r == Reason::None && limits_.tracker_stale_faults) {
       const std::int64_t t_ref = tracker.valid ? tracker.timestamp_ns : armed_ns_;
       if (now_ns - t_ref > limits_.tracker_stale_ns) r = Reason::TrackerStale;
     }
@@ -116,6 +119,8 @@ class SafetyFilter {
     if (latched_ == Reason::None) latched_ = r;
   }
   Reason latched() const noexcept { return latched_; }
+  /// When the filter first saw a valid joint state (0 = not armed).
+  std::int64_t armed_ns() const noexcept { return armed_ns_; }
   /// The last accepted command; before the first valid joint state, one with no_target set.
   const JointCommand& hold_command() const noexcept { return hold_; }
   /// True once a valid joint state has given the hold position.

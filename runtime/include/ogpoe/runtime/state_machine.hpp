@@ -4,6 +4,8 @@
 //   Boot ──resumed from checkpoint──────────────────────────────────> Learning
 //   Boot | Initialisation | Learning ──stop request / signal / end──> SafeStop
 //   any state except Fault ──fault reason──> Fault (latched: nothing leaves Fault)
+//   Learning ──tracker lost (tracker_loss = hold)──> TrackerHold ──fresh frames──> Learning
+//   TrackerHold ──stop──> SafeStop;  TrackerHold ──hold timeout / fault──> Fault
 //
 // Every transition is explicit, carries a reason, and is recorded (tick, time) in a fixed-size
 // history. The RT thread is the only writer; state() and the counters may be read from any thread.
@@ -16,7 +18,8 @@
 
 namespace ogpoe::runtime {
 
-enum class RunState : std::uint8_t { Boot, Initialisation, Learning, SafeStop, Fault };
+// Appended values keep the numbers the telemetry files carry.
+enum class RunState : std::uint8_t { Boot, Initialisation, Learning, SafeStop, Fault, TrackerHold };
 
 enum class Reason : std::uint8_t {
   None,
@@ -35,10 +38,13 @@ enum class Reason : std::uint8_t {
   IoError,
   NoModelAfterInit,
   TooManyOverruns,
+  // not faults (appended: telemetry numbers stay)
+  TrackerLost,       ///< Learning -> TrackerHold: no fresh tracker frame (tracker_loss = hold)
+  TrackerRecovered,  ///< TrackerHold -> Learning: fresh frames again
 };
 
 constexpr bool is_fault(Reason r) noexcept {
-  return r >= Reason::NonFiniteCommand;
+  return r >= Reason::NonFiniteCommand && r <= Reason::TooManyOverruns;
 }
 
 constexpr const char* to_string(RunState s) noexcept {
@@ -53,6 +59,8 @@ constexpr const char* to_string(RunState s) noexcept {
       return "safe-stop";
     case RunState::Fault:
       return "fault";
+    case RunState::TrackerHold:
+      return "tracker-hold";
   }
   return "?";
 }
@@ -89,6 +97,10 @@ constexpr const char* to_string(Reason r) noexcept {
       return "no model after initialisation";
     case Reason::TooManyOverruns:
       return "too many consecutive overruns";
+    case Reason::TrackerLost:
+      return "tracker lost (holding)";
+    case Reason::TrackerRecovered:
+      return "tracker recovered";
   }
   return "?";
 }
@@ -108,6 +120,8 @@ class StateMachine {
   RunState state() const noexcept { return state_.load(std::memory_order_acquire); }
   /// The reason of the last transition into SafeStop or Fault (None otherwise).
   Reason stop_reason() const noexcept { return stop_reason_.load(std::memory_order_acquire); }
+  /// The reason of the newest transition (e.g. TrackerLost while in TrackerHold).
+  Reason last_reason() const noexcept { return last_reason_.load(std::memory_order_acquire); }
   bool terminal() const noexcept {
     const RunState s = state();
     return s == RunState::SafeStop || s == RunState::Fault;
@@ -124,7 +138,17 @@ class StateMachine {
     if (state() != RunState::Initialisation) return false;
     return go(RunState::Learning, Reason::InitComplete, tick, t_ns);
   }
-  /// Boot | Initialisation | Learning -> SafeStop with a non-fault reason.
+  /// Learning -> TrackerHold (TrackerLost): hold position until the tracker is back.
+  bool tracker_hold(std::uint64_t tick, std::int64_t t_ns) noexcept {
+    if (state() != RunState::Learning) return false;
+    return go(RunState::TrackerHold, Reason::TrackerLost, tick, t_ns);
+  }
+  /// TrackerHold -> Learning (TrackerRecovered).
+  bool tracker_recovered(std::uint64_t tick, std::int64_t t_ns) noexcept {
+    if (state() != RunState::TrackerHold) return false;
+    return go(RunState::Learning, Reason::TrackerRecovered, tick, t_ns);
+  }
+  /// Boot | Initialisation | Learning | TrackerHold -> SafeStop with a non-fault reason.
   bool safe_stop(Reason r, std::uint64_t tick, std::int64_t t_ns) noexcept {
     if (is_fault(r) || terminal()) return false;
     return go(RunState::SafeStop, r, tick, t_ns);
@@ -150,6 +174,7 @@ class StateMachine {
     history_[n % kHistory] = Transition{tick, t_ns, state(), to, r};
     if (to == RunState::SafeStop || to == RunState::Fault)
       stop_reason_.store(r, std::memory_order_release);
+    last_reason_.store(r, std::memory_order_release);
     state_.store(to, std::memory_order_release);
     count_.store(n + 1, std::memory_order_release);
     return true;
@@ -157,6 +182,7 @@ class StateMachine {
 
   std::atomic<RunState> state_{RunState::Boot};
   std::atomic<Reason> stop_reason_{Reason::None};
+  std::atomic<Reason> last_reason_{Reason::None};
   std::atomic<std::uint64_t> count_{0};
   std::array<Transition, kHistory> history_{};
 };
