@@ -101,6 +101,32 @@ TEST(StreamCli, LearnsTheToyAndPrintsOneJsonLine) {
   EXPECT_EQ(rows, 200);
 }
 
+// The fields and options added for the differential check (issue 17): the new fields come after
+// "seed" (nothing before it changed), the new options are accepted and checked.
+TEST(StreamCli, DiffcheckFieldsAndOptions) {
+  const std::string train = write_toy("toy_train2.csv", true),
+                    test = write_toy("toy_test2.csv", false);
+  const ToolRun r = run("--train " + train + " --test " + test +
+                        " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --jitter 1e-7"
+                        " --max-evals 50 --shared-after 100 --fusion-nearest 2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.err_tail;
+  std::string out = r.out;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  const std::string last =
+      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  const std::size_t seed = last.find("\"seed\"");
+  ASSERT_NE(seed, std::string::npos) << last;
+  for (const char* key : {"hyper_first", "hyper_last", "expert_free_energy", "expert_hyper"}) {
+    const std::size_t at = last.find(std::string("\"") + key + "\"");
+    ASSERT_NE(at, std::string::npos) << key;
+    EXPECT_GT(at, seed) << key << ": added after seed";
+  }
+  EXPECT_EQ(json_number(last, "samples"), 500) << last;
+  const ToolRun bad = run("--train " + train + " --test " + test +
+                          " --dim 1 --M 10 --lambda 0.5 --batch 20 --jitter -1");
+  EXPECT_EQ(bad.status, 2);
+}
+
 TEST(StreamCli, BadInputsExitWithOneClearLine) {
   const std::string test = write_toy("toy_test2.csv", false);
   const std::string ragged = testing::TempDir() + "ragged.csv";
