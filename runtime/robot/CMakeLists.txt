@@ -22,6 +22,7 @@ include(GNUInstallDirs)
 # The unit names the installed binary and the configuration's path.
 set(OGPOE_ROBOT_BIN ${CMAKE_INSTALL_FULL_BINDIR}/ogpoe-robot)
 set(OGPOE_ROBOT_CONF ${CMAKE_INSTALL_FULL_SYSCONFDIR}/ogpoe/robot.conf)
+set(OGPOE_ROBOT_DOC ${CMAKE_INSTALL_FULL_DOCDIR}/deploy.md)
 configure_file(ogpoe-robot.service.in ${CMAKE_CURRENT_BINARY_DIR}/ogpoe-robot.service @ONLY)
 install(TARGETS ogpoe-robot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT robot)
 install(TARGETS ogpoe_opview ogpoe_telemetry_decode RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
@@ -33,3 +34,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ogpoe-robot.service
 install(FILES robot.conf DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/ogpoe RENAME robot.conf.example
         COMPONENT robot)
 install(FILES robot.conf DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples COMPONENT robot)
+install(FILES ${PROJECT_SOURCE_DIR}/docs/deploy.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT robot)

@@ -44,7 +44,8 @@ if(TARGET ogpoe-robot AND TARGET ogpoe-ctr-experiments)
             --steps ${CMAKE_CURRENT_SOURCE_DIR}/guest/robot_steps.sh
             $<TARGET_FILE:ogpoe-robot> $<TARGET_FILE:ogpoe_opview>
             $<TARGET_FILE:ogpoe_hil_drives> $<TARGET_FILE:ogpoe_hil_ctr_tracker>
-            $<TARGET_FILE:ogpoe_hil_can_error> ${CMAKE_CURRENT_SOURCE_DIR}/guest/robot-hil.conf)
+            $<TARGET_FILE:ogpoe_hil_can_error> $<TARGET_FILE:ogpoe_hil_candump_check>
+            ${CMAKE_CURRENT_SOURCE_DIR}/guest/robot-hil.conf)
   # One guest at a time: each takes both cores under TCG.
   set_tests_properties(hil_qemu_robot PROPERTIES LABELS hil TIMEOUT 1200 SKIP_RETURN_CODE 77
                        RESOURCE_LOCK qemu_guest)

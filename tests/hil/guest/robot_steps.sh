@@ -70,6 +70,10 @@ stop_devices
 cat /tmp/tracker.log
 
 # 2. SIGTERM mid-run: orderly stop (reason signal) and a final checkpoint newer than the last.
+# The bus is recorded by can-utils' candump (an independent recorder) for the independent decoder.
+candump -L vcan0 > /tmp/robot-bus.log 2> /tmp/candump.err &
+CANDUMP=$!
+usleep 300000
 start_devices
 before=$(last_ckpt)
 robot /tmp/term.log
@@ -83,6 +87,10 @@ check sigterm_resumed has /tmp/term.log "resumed from a checkpoint"
 check sigterm_exit_0 [ "$rc" -eq 0 ]
 check sigterm_reason_signal has /tmp/term.log "^reason: SIGINT/SIGTERM"
 check sigterm_final_checkpoint [ "$(last_ckpt)" \> "$before" ]
+kill "$CANDUMP"
+wait "$CANDUMP" 2>/dev/null
+echo "candump: $(wc -l < /tmp/robot-bus.log) frames recorded"
+check candump_robot ./ogpoe_hil_candump_check /tmp/robot-bus.log --nodes 6
 
 # 3. SIGKILL mid-run: the restart resumes from the last checkpoint on disk.
 robot /tmp/kill.log
