@@ -17,7 +17,7 @@ cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
   -DOGPOE_BUILD_FUZZERS=ON -DOGPOE_BUILD_BENCHMARKS=OFF -DOGPOE_LIB_SHAPES="1x10x1x200:512,32" > "$B/configure.log" 2>&1 ||
   { tail -20 "$B/configure.log"; exit 1; }
-targets=(ndi_parser canopen can_error checkpoint config telemetry stream_csv)
+targets=(ndi_parser canopen can_error checkpoint config telemetry stream_csv robot_config)
 cmake --build "$B" -j2 --target "${targets[@]/#/ogpoe_fuzz_}"
 rc=0
 for t in "${targets[@]}"; do

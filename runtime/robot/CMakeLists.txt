@@ -8,11 +8,12 @@ option(OGPOE_ROBOT_STATIC "Link ogpoe-robot statically" ON)
 
 add_library(ogpoe_robot_config STATIC robot_config.cpp)
 target_include_directories(ogpoe_robot_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ogpoe_robot_config PUBLIC ogpoe_ctr_experiments ogpoe::runtime ogpoe::hal)
+# The parser needs the CTR's home and the HAL's drive table only (it is fuzzed alone).
+target_link_libraries(ogpoe_robot_config PUBLIC ogpoe::ctr ogpoe::runtime ogpoe::hal)
 ogpoe_apply_warnings(ogpoe_robot_config)
 
 add_executable(ogpoe-robot robot_main.cpp)
-target_link_libraries(ogpoe-robot PRIVATE ogpoe_robot_config)
+target_link_libraries(ogpoe-robot PRIVATE ogpoe_robot_config ogpoe_ctr_experiments)
 ogpoe_apply_warnings(ogpoe-robot)
 if(OGPOE_ROBOT_STATIC AND NOT OGPOE_SANITIZE)
   target_link_options(ogpoe-robot PRIVATE -static)

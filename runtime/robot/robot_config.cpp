@@ -9,7 +9,6 @@
 #include <set>
 #include <sstream>
 
-#include "ctr_learner.hpp"  // CtrLearner::kMaxBatch
 #include "ogpoe/ctr/design.hpp"
 #include "ogpoe/ctr/trajectory.hpp"
 
@@ -186,7 +185,7 @@ void cross_check(const RobotConfig& c, std::vector<ConfigError>& errors) {
         "can_interface must name a network interface (1.." + std::to_string(IFNAMSIZ - 1) +
             " characters)");
   if (c.tracker_device.empty()) add(errors, 0, "tracker_device is required (e.g. /dev/ttyUSB0)");
-  constexpr int cap = ctr::experiments::CtrLearner::kMaxBatch;
+  constexpr int cap = kRobotMaxBatch;
   if (r.n_init > cap)
     add(errors, 0,
         "n_init (" + std::to_string(r.n_init) + ") exceeds the model's batch capacity (" +

@@ -14,6 +14,9 @@
 namespace ogpoe::robot {
 
 inline constexpr int kRobotJoints = 6;  ///< the CTR learner's input dimension
+/// The CTR learner's batch capacity (CtrLearner::kMaxBatch; robot_main.cpp asserts it): the
+/// configuration library does not link the learner, so the parser can be fuzzed alone.
+inline constexpr int kRobotMaxBatch = 200;
 
 enum class PredictModel : std::uint8_t { Learned, Hybrid };
 enum class TrajectorySource : std::uint8_t { Workspace, File };

@@ -50,6 +50,10 @@ constexpr const char* kUsage =
     "                   problem\n"
     "  --ticks N        stop after N loop cycles (0 = when the trajectory is done)\n";
 
+static_assert(robot::kRobotMaxBatch == ex::CtrLearner::kMaxBatch,
+              "the configuration check must know the learner's batch capacity");
+static_assert(robot::kRobotJoints == ex::CtrLearner::kInputDim, "the CTR learner's joints");
+
 constexpr int kWorkspacePoints = 600;  // ExperimentOptions::workspace_points
 
 struct Args {

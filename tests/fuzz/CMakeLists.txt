@@ -5,17 +5,27 @@ option(OGPOE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 # Every parser of the project: the NDI protocol, CANopen, the CAN error-frame decoder, the
 # checkpoint loader (with the learners' deserialisation), the configuration file, the telemetry
 # decoder and ogpoe-stream's CSV reader.
+# And ogpoe-robot's configuration (robot_config), when runtime/robot is in the build.
 set(OGPOE_FUZZ_TARGETS ndi_parser canopen can_error checkpoint config telemetry stream_csv)
 set(OGPOE_FUZZ_LIBS ogpoe::hal ogpoe::sim_devices ogpoe::runtime ogpoe::lib ogpoe::shapes
     ogpoe_stream_core)
+if(TARGET ogpoe_robot_config)
+  list(APPEND OGPOE_FUZZ_TARGETS robot_config)
+  list(APPEND OGPOE_FUZZ_LIBS ogpoe_robot_config)
+endif()
 
-add_library(ogpoe_fuzz_targets STATIC fuzz_ndi_parser.cpp fuzz_canopen.cpp fuzz_can_error.cpp
-  fuzz_checkpoint.cpp
-  fuzz_config.cpp fuzz_telemetry.cpp fuzz_stream_csv.cpp)
+set(_fuzz_sources "")
+foreach(t IN LISTS OGPOE_FUZZ_TARGETS)
+  list(APPEND _fuzz_sources fuzz_${t}.cpp)
+endforeach()
+add_library(ogpoe_fuzz_targets STATIC ${_fuzz_sources})
 target_link_libraries(ogpoe_fuzz_targets PUBLIC ${OGPOE_FUZZ_LIBS})
 ogpoe_apply_warnings(ogpoe_fuzz_targets)
 ogpoe_add_gtest(ogpoe_fuzz_test_corpus_replay SOURCES test_corpus_replay.cpp
   LIBS ogpoe_fuzz_targets LABELS "hal;fuzz" TIMEOUT 120)
+if(TARGET ogpoe_robot_config)
+  target_compile_definitions(ogpoe_fuzz_test_corpus_replay PRIVATE OGPOE_FUZZ_ROBOT_CONFIG)
+endif()
 
 if(OGPOE_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

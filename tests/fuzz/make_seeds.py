@@ -10,6 +10,7 @@ import struct
 import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
 
 
 def crc16(data: bytes, crc: int = 0) -> int:
@@ -101,6 +102,14 @@ write("config", "seed_every_kind",
       b"max_position = 1, 1, 1, 3, 3, 3\nsaturation = clamp\ncheckpoint_dir = /tmp/x\n"
       b"# comment\n\ninit_rotation_amplitude_deg = 5.0\n")
 write("config", "seed_errors", b"period_us 1000\nfoo = 1\nn_new = 5\nn_new = 6\nhome = 1,2\n")
+# ogpoe-robot's configuration: the example file, the HIL's, and broken rig keys.
+for name, path in (("seed_example", "runtime/robot/robot.conf"),
+                   ("seed_hil", "tests/hil/guest/robot-hil.conf")):
+    with open(os.path.join(ROOT, path), "rb") as f:
+        write("robot_config", name, f.read())
+write("robot_config", "seed_errors",
+      b"tracker_baud = 7\ncan_node_ids = 1, 1, 2, 3, 4, 5\nlambda = x\nlambda = 2\n"
+      b"trajectory = file\npdo_timeout_ms = 3\njoints = 5\nn_new = 2\n")
 # Telemetry: first byte odd puts a valid file header in front of the rest (record bytes).
 write("telemetry", "seed_header_and_zero_records", b"\x01" + b"\x00" * 600)
 write("telemetry", "seed_not_a_telemetry_file", b"\x00OGPTLM\x00\x01\x02")

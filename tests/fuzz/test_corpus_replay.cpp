@@ -16,6 +16,9 @@ int ogpoe_fuzz_checkpoint(const std::uint8_t* data, std::size_t size) noexcept;
 int ogpoe_fuzz_config(const std::uint8_t* data, std::size_t size) noexcept;
 int ogpoe_fuzz_telemetry(const std::uint8_t* data, std::size_t size) noexcept;
 int ogpoe_fuzz_stream_csv(const std::uint8_t* data, std::size_t size) noexcept;
+#ifdef OGPOE_FUZZ_ROBOT_CONFIG
+int ogpoe_fuzz_robot_config(const std::uint8_t* data, std::size_t size) noexcept;
+#endif
 
 namespace {
 std::vector<std::string> files_in(const std::string& dir) {
@@ -71,6 +74,11 @@ TEST(FuzzCorpus, Telemetry) {
 TEST(FuzzCorpus, StreamCsv) {
   EXPECT_GE(replay("stream_csv", ogpoe_fuzz_stream_csv), 2u);
 }
+#ifdef OGPOE_FUZZ_ROBOT_CONFIG
+TEST(FuzzCorpus, RobotConfig) {
+  EXPECT_GE(replay("robot_config", ogpoe_fuzz_robot_config), 3u);
+}
+#endif
 TEST(FuzzCorpus, EmptyAndTinyInputs) {
   const std::uint8_t one[1] = {0xC4};
   EXPECT_EQ(ogpoe_fuzz_ndi_parser(nullptr, 0), 0);
