@@ -76,7 +76,12 @@ struct ExperimentOptions {
   /// docs/results/ctr.md ("A forgetting mechanism"). forgetting=1 (--gp) is the paper's method.
   double forgetting = 0.98;
   // --- runtime driver only (ctr_runtime.hpp) ---
-  bool realtime = false;           ///< wall-clock 1 kHz threads (SCHED_FIFO when permitted)
+  bool realtime = false;  ///< wall-clock 1 kHz threads (SCHED_FIFO when permitted)
+  /// The simulated tracker's latency [ms]: each frame reports the tip as it was this long
+  /// before its timestamp. align_tracker_latency: the runtime knows it (tracker_latency_us), so
+  /// samples pair each frame with the joints interpolated at its measurement time.
+  double tracker_latency_ms = 0.0;
+  bool align_tracker_latency = false;
   bool predict_every_tick = true;  ///< learned + hybrid prediction at the measured joints, 1 kHz
   double settle_ms = 20.0;         ///< hold after reaching a point before its measurement counts
   /// L-BFGS-B iterations per update (ExpertFitOptions; library default 30). A 1-sample update

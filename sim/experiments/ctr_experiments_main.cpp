@@ -193,6 +193,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--passes: 1 or 2\n");
         return 2;
       }
+    } else if (std::strcmp(argv[i], "--tracker-latency-ms") == 0 && has_value) {
+      o.tracker_latency_ms = std::atof(argv[++i]);
+      if (!(o.tracker_latency_ms >= 0 && o.tracker_latency_ms <= 100)) {
+        std::fprintf(stderr, "--tracker-latency-ms: 0 .. 100\n");
+        return 2;
+      }
+    } else if (std::strcmp(argv[i], "--align-latency") == 0) {
+      o.align_tracker_latency = true;
     } else if (std::strcmp(argv[i], "--tracker-seed") == 0 && has_value) {
       o.tracker_seed = std::strtoull(argv[++i], nullptr, 0);
     } else if (std::strcmp(argv[i], "--realtime") == 0) {
@@ -235,7 +243,9 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: %s [--realtime | --direct] [--quick] [--points N] [--passes 1|2] [--csv-dir DIR] "
+          "usage: %s [--realtime | --direct] [--quick] [--points N] [--passes 1|2] "
+          "[--tracker-latency-ms L [--align-latency]] "
+          "[--csv-dir DIR] "
           "[--learned-mean "
           "constant|linear] [--signal-variance-upper MM2] [--lambda L] [--alpha-scale RAD] "
           "[--beta-scale M] [--max-iterations N] [--no-tick-predictions] [--learned|--hybrid|--gp "

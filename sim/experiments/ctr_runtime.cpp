@@ -59,25 +59,52 @@ struct Truth {
 class RecordingTip final : public sim::TipSource, public ObstacleSwitch {
  public:
   RecordingTip(sim::SimDriveChain& drives, TrueRobot& robot, std::size_t max_frames)
-      : drives_(drives), robot_(robot), truth_(max_frames) {}
+      : drives_(drives),
+        robot_(robot),
+        delayed_robot_(rucker2010_design(), default_true_robot_params()),
+        truth_(max_frames) {}
 
-  bool tip_position_m(std::uint64_t, double position_m[3]) noexcept override {
+  /// The tracker's latency: a frame generated at t reports the tip at the joints of t - latency
+  /// (the rig's measurement-to-timestamp delay; the runtime's tracker_latency_us compensates).
+  void set_latency_ns(std::int64_t ns) noexcept { latency_ns_ = ns; }
+  /// Simulation side, every poll: the drives' joints now (the history the latency reads).
+  void record(std::uint64_t now_ns) noexcept {
+    JointVector q;
+    if (!joints_now(q)) return;
+    history_[head_ % kHistory] = Pose{now_ns, q};
+    ++head_;
+  }
+
+  bool tip_position_m(std::uint64_t t_ns, double position_m[3]) noexcept override {
     const int request = obstacle_request_.exchange(-1, std::memory_order_acq_rel);
-    if (request == 1) robot_.set_obstacle(obstacle_);
-    if (request == 0) robot_.clear_obstacle();
+    if (request == 1) {
+      robot_.set_obstacle(obstacle_);
+      delayed_robot_.set_obstacle(obstacle_);
+    }
+    if (request == 0) {
+      robot_.clear_obstacle();
+      delayed_robot_.clear_obstacle();
+    }
     ++frame_;  // SimNdiTracker::measure numbers its frames 1, 2, ... and asks once per frame
     JointVector q;
-    for (std::size_t j = 0; j < co::kCtrJoints; ++j) {
-      const sim::SimCia402Drive* d = drives_.by_node(co::kCtrJointTable[j].node_id);
-      if (d == nullptr) return false;
-      q(static_cast<Eigen::Index>(j)) = co::kCtrJointTable[j].to_unit(d->position_counts());
-    }
+    if (!joints_now(q)) return false;
     TipState tip;
     if (robot_.move_to(q, tip) != Status::Ok) {
       ++failed_;
       return false;
     }
-    for (int i = 0; i < 3; ++i) position_m[i] = tip.position_m(i);
+    // The truth is the robot's tip now; the frame reports the tip of latency ago (a second
+    // solve on a robot of its own, so the true robot's state is not disturbed).
+    TipState reported = tip;
+    if (latency_ns_ > 0) {
+      JointVector q_then = q;
+      delayed_joints(static_cast<std::int64_t>(t_ns) - latency_ns_, q_then);
+      if (delayed_robot_.move_to(q_then, reported) != Status::Ok) {
+        ++failed_;
+        return false;
+      }
+    }
+    for (int i = 0; i < 3; ++i) position_m[i] = reported.position_m(i);
     if (frame_ < truth_.size()) {
       Truth& t = truth_[frame_];
       for (int i = 0; i < 3; ++i) t.tip_m[i] = tip.position_m(i);
@@ -98,9 +125,37 @@ class RecordingTip final : public sim::TipSource, public ObstacleSwitch {
   long failed() const noexcept { return failed_; }
 
  private:
+  struct Pose {
+    std::uint64_t t_ns = 0;
+    JointVector q = JointVector::Zero();
+  };
+  static constexpr std::size_t kHistory = 256;  // 256 ms at the 1 kHz simulation step
+
+  bool joints_now(JointVector& q) const noexcept {
+    for (std::size_t j = 0; j < co::kCtrJoints; ++j) {
+      const sim::SimCia402Drive* d = drives_.by_node(co::kCtrJointTable[j].node_id);
+      if (d == nullptr) return false;
+      q(static_cast<Eigen::Index>(j)) = co::kCtrJointTable[j].to_unit(d->position_counts());
+    }
+    return true;
+  }
+  /// The newest recorded pose at or before t (the oldest kept if t is older still).
+  void delayed_joints(std::int64_t t_ns, JointVector& q) const noexcept {
+    const std::size_t n = head_ < kHistory ? head_ : kHistory;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const Pose& p = history_[(head_ - k) % kHistory];
+      q = p.q;
+      if (static_cast<std::int64_t>(p.t_ns) <= t_ns) return;
+    }
+  }
+
   sim::SimDriveChain& drives_;
   TrueRobot& robot_;
+  TrueRobot delayed_robot_;  ///< solves the reported (delayed) pose
   std::vector<Truth> truth_;
+  Pose history_[kHistory];
+  std::size_t head_ = 0;
+  std::int64_t latency_ns_ = 0;
   std::size_t frame_ = 0;
   long failed_ = 0;
   ContactPlane obstacle_{};
@@ -134,6 +189,7 @@ struct World {
 
   void poll(std::uint64_t now) noexcept {
     drives.poll(*drive_port, now);
+    tip.record(now);
     tracker.poll(now);
   }
   // Lock-step: the devices run at the loop's new time.
@@ -305,6 +361,9 @@ rt::RuntimeConfig runtime_config(const ExperimentOptions& o, const JointVector& 
     c.joint_stale_ms = 250;
   }
   c.checkpoint_period_s = 0;
+  // The simulated tracker's latency is compensated only if asked (the study in ctr.md).
+  if (o.align_tracker_latency)
+    c.tracker_latency_us = static_cast<std::int64_t>(std::lround(o.tracker_latency_ms * 1e3));
   return c;
 }
 
@@ -390,6 +449,7 @@ Result run_runtime(const ExperimentOptions& o, const std::vector<JointVector>& p
   const std::size_t max_frames = static_cast<std::size_t>(max_ticks / 25 + 1000);
   auto world = std::make_unique<World>(o.realtime, start, max_frames, o.tracker_seed);
   if (obstacle != nullptr) world->tip.set_obstacle_plane(*obstacle);
+  world->tip.set_latency_ns(static_cast<std::int64_t>(std::lround(o.tracker_latency_ms * 1e6)));
   res.runtime.used = true;
   if (!world->master_ok) {
     res.runtime.stop_reason = "CiA 402 master init failed";

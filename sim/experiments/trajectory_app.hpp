@@ -132,13 +132,15 @@ class TrajectoryApp final : public ogpoe::runtime::Application<CtrLearner::Snaps
       case Phase::Settle:
         if (in.now_ns - t_phase_ >= cfg_.settle_ns) {
           frame0_ = in.tracker.frame;
+          settled_ns_ = in.now_ns;
           phase_ = Phase::Measure;
         }
         break;
       case Phase::Measure:
-        // The first tracker frame after the drives settled is this point's measurement.
+        // The first tracker frame measured after the drives settled is this point's measurement
+        // (measured = its timestamp minus the tracker's latency, when the runtime knows it).
         if (in.new_tracker_frame && in.tracker.valid && in.tracker.frame != frame0_ &&
-            in.joints.valid) {
+            in.joints.valid && in.tracker.timestamp_ns - in.tracker_latency_ns >= settled_ns_) {
           StepRecord& r = records_[static_cast<std::size_t>(point_)];
           for (int k = 0; k < 3; ++k) r.measured_mm[k] = to_robot_mm(in.tracker, k);
           frames_[static_cast<std::size_t>(point_)] = in.tracker.frame;
@@ -170,7 +172,14 @@ class TrajectoryApp final : public ogpoe::runtime::Application<CtrLearner::Snaps
                    ogpoe::runtime::Sample& s) noexcept override {
     if (!sample_now_) return false;
     sample_now_ = false;
-    return fill_sample(in.joints, in.tracker, s);
+    if (!fill_sample(in.joints, in.tracker, s)) return false;
+    // The joints at the frame's measurement time (runtime.md, time alignment).
+    const std::int64_t measured_ns = in.tracker.timestamp_ns - in.tracker_latency_ns;
+    if (in.tracker_latency_ns > 0 && in.joint_history != nullptr &&
+        !in.joint_history->at(measured_ns, 6, s.x))
+      return false;
+    s.t_ns = measured_ns;
+    return true;
   }
   bool make_init_sample(const ogpoe::runtime::JointState& joints,
                         const ogpoe::runtime::TrackerSample& tracker, int, int,
@@ -275,6 +284,7 @@ class TrajectoryApp final : public ogpoe::runtime::Application<CtrLearner::Snaps
   long pushed_ = 0;
   long base_samples_ = 0;
   std::int64_t t_phase_ = 0;
+  std::int64_t settled_ns_ = 0;
   std::uint32_t frame0_ = 0;
   double cmd_[6] = {};
   double target_[6] = {};

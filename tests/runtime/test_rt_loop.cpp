@@ -250,6 +250,54 @@ TEST(RtLoopLockstep, TrackerLossDuringInitialisationFaultsEvenWithTheHoldPolicy)
   EXPECT_EQ(f.runtime.status().machine.stop_reason(), Reason::TrackerStale);
 }
 
+// A tracker that reports the pose of 30 ms ago: with tracker_latency_us unset the initialisation
+// pairs frames measured while the robot was still moving with the settled joints; with it set,
+// only frames measured after settling count, paired with the joints of their measurement time.
+class InitRecorder final : public Application<TestSnapshot> {
+ public:
+  void step(const StepInput<TestSnapshot>&, StepOutput&) noexcept override {}
+  bool make_init_sample(const JointState& joints, const TrackerSample& tracker, int d, int r,
+                        Sample& out) noexcept override {
+    double p[3];
+    LoopbackPlant::forward(joints.position, 6, p);
+    for (int k = 0; k < 3; ++k)
+      worst_label_error = std::fmax(worst_label_error, std::fabs(p[k] - tracker.position_m[k]));
+    ++samples;
+    return Application<TestSnapshot>::make_init_sample(joints, tracker, d, r, out);
+  }
+  double worst_label_error = 0;  ///< |forward(x) - y| over the initialisation samples [m]
+  int samples = 0;
+};
+
+double worst_init_label_error(bool aligned, int& samples) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.init_dwell_ms = 5;  // shorter than the latency: frames right after settling are stale
+  if (aligned) cfg.tracker_latency_us = 30000;
+  SimulatedClock clock(0);
+  LoopbackPlant plant(clock, 6, kHome);
+  plant.set_tracker_latency_ns(30'000'000);
+  TestLearner learner;
+  InitRecorder app;
+  Runtime<TestLearner> rt(cfg, learner, plant, app, [](const std::string&) {});
+  std::string err;
+  if (!rt.init(err)) return -1;
+  rt.run_lockstep(clock, 8000);
+  samples = app.samples;
+  return app.worst_label_error;
+}
+
+TEST(RtLoopLockstep, TrackerLatencyIsCompensatedInTheInitialisationSamples) {
+  int n_stale = 0, n_aligned = 0;
+  const double stale = worst_init_label_error(false, n_stale);
+  const double aligned = worst_init_label_error(true, n_aligned);
+  std::printf("worst |forward(x) - y| of the init samples: %.3g m unaligned, %.3g m aligned\n",
+              stale, aligned);
+  EXPECT_EQ(n_stale, 20);
+  EXPECT_EQ(n_aligned, 20);
+  EXPECT_GT(stale, 1e-4) << "frames measured while moving, paired with the settled joints";
+  EXPECT_LT(aligned, 1e-12) << "each frame paired with the joints of its measurement time";
+}
+
 TEST(RtLoopLockstep, NonFiniteApplicationCommandFaults) {
   RuntimeConfig cfg = test::test_config();
   LockstepRun r(cfg);

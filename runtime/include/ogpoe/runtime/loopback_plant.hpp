@@ -42,8 +42,11 @@ class LoopbackPlant final : public RobotIo {
       for (int j = 0; j < kMaxJoints; ++j) js.position[j] = 0.0;
       js.valid = false;
     }
+    history_[history_head_ % kHistory] = Pose{now, {}};
+    for (int j = 0; j < kMaxJoints; ++j) history_[history_head_ % kHistory].q[j] = q_[j];
+    ++history_head_;
     if (tracker_enabled_ && now >= next_frame_ns_) {
-      forward(q_, joints_, tracker_.position_m);
+      forward(latency_ns_ > 0 ? pose_at(now - latency_ns_) : q_, joints_, tracker_.position_m);
       tracker_.timestamp_ns = now;
       tracker_.frame = frame_++;
       tracker_.valid = true;
@@ -65,6 +68,9 @@ class LoopbackPlant final : public RobotIo {
   }
 
   void set_tracker_enabled(bool on) noexcept { tracker_enabled_ = on; }
+  /// The tracker's latency: a frame stamped at t shows the tip at the joints of t - latency
+  /// (the newest read at or before then; at most kHistory reads back).
+  void set_tracker_latency_ns(std::int64_t ns) noexcept { latency_ns_ = ns; }
   void set_fail_reads(bool on) noexcept { fail_reads_ = on; }
   void set_fail_writes(bool on) noexcept { fail_writes_ = on; }
   const JointCommand& last_command() const noexcept { return last_command_; }
@@ -96,6 +102,24 @@ class LoopbackPlant final : public RobotIo {
   std::uint32_t frame_ = 0;
   TrackerSample tracker_{};
   JointCommand last_command_{};
+  struct Pose {
+    std::int64_t t_ns;
+    double q[kMaxJoints];
+  };
+  static constexpr std::size_t kHistory = 256;
+  const double* pose_at(std::int64_t t_ns) const noexcept {
+    const std::size_t n = history_head_ < kHistory ? history_head_ : kHistory;
+    const double* q = q_;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const Pose& p = history_[(history_head_ - k) % kHistory];
+      q = p.q;
+      if (p.t_ns <= t_ns) break;
+    }
+    return q;
+  }
+  Pose history_[kHistory] = {};
+  std::size_t history_head_ = 0;
+  std::int64_t latency_ns_ = 0;
   bool tracker_enabled_ = true;
   bool fail_reads_ = false;
   bool fail_writes_ = false;

@@ -270,19 +270,29 @@ class RtLoop {
     out.command = init_.step(period_ns_);
     if (collected_ < n_init_) {
       const bool new_frame = tracker_.valid && tracker_.frame != init_frame_;
-      if (init_.settled() && new_frame && joints_.valid) {
+      // With a known tracker latency the frame must have been measured after the robot settled
+      // there, and pairs with the joints of its measurement time.
+      if (init_.settled() && init_settled_ns_ == 0) init_settled_ns_ = now;
+      JointState measured = joints_;
+      const std::int64_t measured_ns = tracker_.timestamp_ns - tracker_latency_ns_;
+      const bool aligned =
+          tracker_latency_ns_ == 0 || (measured_ns >= init_settled_ns_ &&
+                                       joint_history_.at(measured_ns, kD, measured.position));
+      if (init_.settled() && new_frame && joints_.valid && aligned) {
         Sample s;
-        if (p_.app.make_init_sample(joints_, tracker_, kD, kR, s)) {
+        if (p_.app.make_init_sample(measured, tracker_, kD, kR, s)) {
           p_.samples.push(s);
           ++collected_;
           add(st.init_samples, 1);
           add(st.samples_pushed, 1);
           init_frame_ = tracker_.frame;
           init_.next_target();
+          init_settled_ns_ = 0;
           if (collected_ == n_init_) init_done_ns_ = now;
         }
       } else if (!init_.settled()) {
         init_frame_ = tracker_.frame;  // only frames measured after settling count
+        init_settled_ns_ = 0;
       }
       return;
     }
@@ -321,6 +331,7 @@ class RtLoop {
   int collected_ = 0;
   bool init_started_ = false;
   bool io_fault_described_ = false;
+  std::int64_t init_settled_ns_ = 0;  ///< when the init motion settled at its target
   std::int64_t init_done_ns_ = 0;
 };
 
