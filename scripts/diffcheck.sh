@@ -21,7 +21,8 @@
 # Build: cmake -S . -B build/diffcheck -DCMAKE_BUILD_TYPE=Release \
 #          -DOGPOE_STREAM_SHAPES="1x10x1;2x20x1;21x50x1" && \
 #        cmake --build build/diffcheck --target ogpoe-stream ogpoe-arm-data -j2
-# Duration (2 cores, all configurations, 24/20 seeds): see docs/results/diffcheck.md.
+# Duration: 50 min on 2 shared cores for paper,zhyper,hyper,issue11,std with 24/20 seeds (the
+# reference's runs; --reuse after a change to ogpoe only re-runs ogpoe-stream: under a minute).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 sarcos=${OGPOE_SARCOS_REAL_DIR:-$root/../shared/data/sarcos_real}
@@ -52,10 +53,10 @@ while [ $# -gt 0 ]; do
     *) echo "diffcheck.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
-py=/usr/bin/python3
-if ! [ -x $py ] || ! $py -c "import torch, scipy, numpy" 2>/dev/null; then
+py=${OGPOE_DIFFCHECK_PYTHON:-/usr/bin/python3}  # the interpreter with Debian's torch
+if ! [ -x "$py" ] || ! "$py" -c "import torch, scipy, numpy" 2>/dev/null; then
   echo "diffcheck.sh: skipped: the reference needs Debian's python3-torch, python3-scipy and" \
-       "python3-numpy for /usr/bin/python3 (apt-get install -y python3-torch python3-scipy)"
+       "python3-numpy for $py (apt-get install -y python3-torch python3-scipy)"
   exit 0
 fi
 if ! [ -f "$ref/ogpoe_ref.py" ]; then
@@ -83,11 +84,11 @@ if [ -x "$arm" ]; then arm_arg=(--arm-data "$arm"); else
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
 start=$(date +%s)
 mkdir -p "$out"
-$py "$root/scripts/diffcheck_streams.py" "$out/data" --seeds "$seeds" --seeds-2d "$seeds2d" \
+"$py" "$root/scripts/diffcheck_streams.py" "$out/data" --seeds "$seeds" --seeds-2d "$seeds2d" \
   "${sarcos_arg[@]}" "${arm_arg[@]}"
 fam=()
 [ -n "$families" ] && fam=(--families "$families")
-$py "$root/scripts/diffcheck_table.py" jobs "$out/data" "$out/res" "$ogpoe" "$ref" \
+"$py" "$root/scripts/diffcheck_table.py" jobs "$out/data" "$out/res" "$ogpoe" "$ref" \
   --configs "$configs" "${fam[@]}" > "$out/jobs.tsv"
 [ $reuse = 1 ] || find "$out/res" -name '*.json' -delete
 echo "diffcheck.sh: $(wc -l < "$out/jobs.tsv") runs, $njobs at a time (the reference is slow:" \
@@ -101,5 +102,5 @@ run_job() {
 export -f run_job
 tr '\t' '\037' < "$out/jobs.tsv" |
   xargs -d '\n' -P "$njobs" -I{} bash -c 'IFS=$'"'"'\037'"'"' read -r t r c <<< "$1"; run_job "$t" "$r" "$c"' _ {}
-$py "$root/scripts/diffcheck_table.py" table "$out/data" "$out/res" --configs "$configs" | tee "$out/table.md"
+"$py" "$root/scripts/diffcheck_table.py" table "$out/data" "$out/res" --configs "$configs" | tee "$out/table.md"
 echo "diffcheck.sh: $(( $(date +%s) - start )) s; table in $out/table.md" >&2

@@ -89,7 +89,7 @@ def jobs(data, res, ogpoe, ref_dir, configs, families):
                 if tool == "ogpoe":
                     cmd = [ogpoe] + a + ["--quiet"]
                 else:
-                    cmd = ["/usr/bin/python3", os.path.join(here, "diffcheck_ref.py"), ref_dir] + a
+                    cmd = [sys.executable, os.path.join(here, "diffcheck_ref.py"), ref_dir] + a
                 lines.append((tool, rp + ".json", " ".join(shlex.quote(c) for c in cmd)))
     lines.sort(key=lambda l: l[0] != "ref")  # slow jobs first
     for l in lines:
