@@ -144,6 +144,7 @@ const std::map<std::string, Setter>& setters() {
       {"n_init", int_key(&RuntimeConfig::n_init, 1, 100000)},
       {"n_new", int_key(&RuntimeConfig::n_new, 1, 100000)},
       {"init_timeout_ms", int_key(&RuntimeConfig::init_timeout_ms, 1, 3600000)},
+      {"max_model_lag_ms", int_key(&RuntimeConfig::max_model_lag_ms, 0, 3600000)},
       {"joints",
        [](const std::string& v, RuntimeConfig& c) -> std::string {
          long long x = 0;

@@ -27,6 +27,12 @@ bool make_address(const std::string& path, sockaddr_un& addr, std::string& error
   return true;
 }
 
+std::string ms(std::int64_t ns) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.1f", static_cast<double>(ns) / 1e6);
+  return b;
+}
+
 std::string us(std::int64_t ns) {
   char b[32];
   std::snprintf(b, sizeof(b), "%.1f", static_cast<double>(ns) / 1000.0);
@@ -56,6 +62,9 @@ std::string format_status(const RuntimeStatus& s) {
     << "  max_train_us: " << us(s.max_train_ns.load()) << "\n";
   o << "publishes: " << s.publishes.load() << "  superseded: " << s.superseded.load()
     << "  acquired_by_rt: " << s.snapshots_acquired.load() << "\n";
+  o << "model_lag_ms: " << ms(s.model_lag_ns.load()) << "  max: " << ms(s.max_model_lag_ns.load())
+    << "  (samples in model " << s.samples_in_model.load() << " of " << s.samples_pushed.load()
+    << ")\n";
   const std::int64_t pub = s.last_publish_ns.load();
   if (pub == 0) {
     o << "model_age_s: none (no model yet)\n";

@@ -298,6 +298,88 @@ TEST(RtLoopLockstep, TrackerLatencyIsCompensatedInTheInitialisationSamples) {
   EXPECT_LT(aligned, 1e-12) << "each frame paired with the joints of its measurement time";
 }
 
+// Model-lag supervision (max_model_lag_ms): a learner whose updates keep failing leaves the
+// model behind the samples; the loop measures the lag and faults when it exceeds the limit.
+class FailingAfter {
+ public:
+  static constexpr int kInputDim = TestLearner::kInputDim;
+  static constexpr int kOutputDim = TestLearner::kOutputDim;
+  using Snapshot = TestLearner::Snapshot;
+  explicit FailingAfter(int ok_batches) : ok_(ok_batches) {}
+  Status add_batch(const double* x, const double* y, int n) noexcept {
+    if (ok_-- > 0) return inner_.add_batch(x, y, n);
+    return Status::CholeskyFailed;  // nothing changed
+  }
+  void export_snapshot(Snapshot& s) const noexcept { inner_.export_snapshot(s); }
+  std::size_t serialized_size() const noexcept { return inner_.serialized_size(); }
+  std::size_t serialize(std::uint8_t* b, std::size_t c) const noexcept {
+    return inner_.serialize(b, c);
+  }
+  Status deserialize(const std::uint8_t* b, std::size_t n) noexcept {
+    return inner_.deserialize(b, n);
+  }
+  int experts() const noexcept { return inner_.experts(); }
+
+ private:
+  TestLearner inner_;
+  int ok_;
+};
+
+struct LagRun {
+  LagRun(const RuntimeConfig& cfg, int ok_batches)
+      : clock(0),
+        plant(clock, 6, kHome),
+        learner(ok_batches),
+        runtime(cfg, learner, plant, app, [](const std::string&) {}) {
+    std::string err;
+    ok = runtime.init(err);
+  }
+  SimulatedClock clock;
+  LoopbackPlant plant;
+  FailingAfter learner;
+  FollowApp app;
+  Runtime<FailingAfter> runtime;
+  bool ok = false;
+};
+
+TEST(RtLoopLockstep, ModelLagStaysWithinABatchWhenTheTrainerKeepsUp) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.max_model_lag_ms = 100;
+  LagRun r(cfg, 1 << 30);
+  ASSERT_TRUE(r.ok);
+  r.runtime.run_lockstep(r.clock, 8000);
+  const RuntimeStatus& st = r.runtime.status();
+  EXPECT_EQ(st.machine.stop_reason(), Reason::EndOfRun);
+  // Lock-step trains before every tick: a complete batch never waits a whole cycle.
+  EXPECT_LT(st.max_model_lag_ns.load(), 1'000'000);
+  EXPECT_GT(st.samples_in_model.load(), 100u);
+  EXPECT_LE(st.samples_pushed.load() - st.samples_in_model.load(),
+            static_cast<std::uint64_t>(cfg.n_new));
+}
+
+TEST(RtLoopLockstep, UpdatesThatKeepFailingAreTheModelStaleFault) {
+  RuntimeConfig cfg = test::test_config();
+  cfg.max_model_lag_ms = 300;
+  LagRun r(cfg, 3);  // the first model and two updates, then every update fails
+  ASSERT_TRUE(r.ok);
+  r.runtime.run_lockstep(r.clock, 20000);
+  const RuntimeStatus& st = r.runtime.status();
+  EXPECT_EQ(st.machine.state(), RunState::Fault);
+  EXPECT_EQ(st.machine.stop_reason(), Reason::ModelStale);
+  EXPECT_TRUE(is_fault(Reason::ModelStale));
+  EXPECT_GT(st.max_model_lag_ns.load(), 300'000'000);
+  // Detected within a cycle of the limit; the lag grows on through the stop_hold_cycles of hold.
+  EXPECT_LT(st.max_model_lag_ns.load(), 302'000'000 + 1'000'000LL * cfg.stop_hold_cycles);
+  EXPECT_EQ(st.samples_in_model.load(), static_cast<std::uint64_t>(cfg.n_init + 2 * cfg.n_new));
+  EXPECT_GT(st.train_failures.load(), 0u);
+  // Off (0): measured, never a fault.
+  cfg.max_model_lag_ms = 0;
+  LagRun off(cfg, 3);
+  off.runtime.run_lockstep(off.clock, 8000);
+  EXPECT_EQ(off.runtime.status().machine.stop_reason(), Reason::EndOfRun);
+  EXPECT_GT(off.runtime.status().max_model_lag_ns.load(), 1'000'000'000);
+}
+
 TEST(RtLoopLockstep, NonFiniteApplicationCommandFaults) {
   RuntimeConfig cfg = test::test_config();
   LockstepRun r(cfg);

@@ -32,6 +32,9 @@ struct StepInput {
   const LoopJointHistory* joint_history = nullptr;
   /// The tracker's latency: its sample was measured at tracker.timestamp_ns - this.
   std::int64_t tracker_latency_ns = 0;
+  /// How long the oldest complete batch of samples has waited for a model containing it
+  /// (0 = the model is up to date with every complete batch): `model` is that much behind.
+  std::int64_t model_lag_ns = 0;
 };
 
 struct StepOutput {

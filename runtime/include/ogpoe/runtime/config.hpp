@@ -39,6 +39,10 @@ struct RuntimeConfig {
   int n_init = 50;  ///< samples collected during initialisation (the first batch)
   int n_new = 10;   ///< samples per later batch
   std::int64_t init_timeout_ms = 10000;  ///< after N_init samples: time allowed for the first model
+  /// Model-lag supervision: fault (ModelStale) when a complete batch has waited this long for a
+  /// published model that contains it -- a stalled trainer, or updates that keep failing
+  /// (0 = off; the lag is always measured: status model_lag, StepInput::model_lag_ns).
+  std::int64_t max_model_lag_ms = 0;
   // joints and initialisation motions
   int joints = 6;
   JointKind joint_kind[kMaxJoints] = {JointKind::Translation, JointKind::Translation,

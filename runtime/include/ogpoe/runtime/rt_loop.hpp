@@ -59,7 +59,9 @@ class RtLoop {
         tracker_latency_ns_(cfg.tracker_latency_us * 1000),
         tracker_loss_hold_(cfg.tracker_loss_hold),
         tracker_stale_ns_(cfg.tracker_stale_ms * 1000000),
-        tracker_hold_timeout_ns_(cfg.tracker_hold_timeout_ms * 1000000) {}
+        tracker_hold_timeout_ns_(cfg.tracker_hold_timeout_ms * 1000000),
+        n_new_(cfg.n_new),
+        max_model_lag_ns_(cfg.max_model_lag_ms * 1000000) {}
 
   void set_before_tick(Hook hook, void* context) noexcept {
     hook_ = hook;
@@ -134,17 +136,20 @@ class RtLoop {
       for (int j = 0; j < kD; ++j) out.command.position[j] = joints_.position[j];
     }
     if (tracker_loss_hold_) tracker_supervision(new_frame, t_read);
+    const std::int64_t model_lag = model_lag_ns(t_read);
     const RunState state = sm.state();
     if (state == RunState::Initialisation) {
       initialisation_step(model, t_read, out);
     } else if (state == RunState::Learning) {
       const StepInput<Snapshot> in{tick_,     t_read, joints_,         tracker_,
-                                   new_frame, model,  &joint_history_, tracker_latency_ns_};
+                                   new_frame, model,  &joint_history_, tracker_latency_ns_,
+                                   model_lag};
       p_.app.step(in, out);
       if (out.finished) sm.safe_stop(Reason::EndOfRun, tick_, t_read);
       Sample s;
       if (p_.app.make_sample(in, kD, kR, s)) {
         p_.samples.push(s);
+        note_push(t_read);
         add(st.samples_pushed, 1);
       }
     }
@@ -234,6 +239,35 @@ class RtLoop {
     p_.status.machine.fault(Reason::IoError, tick_, t_ns);
   }
 
+  void note_push(std::int64_t t_ns) noexcept { push_ns_[pushed_++ % kPushTimes] = t_ns; }
+
+  /// The model's lag behind the samples: how long the oldest complete batch (n_init first, then
+  /// n_new; dropped samples count as handled) has waited for a published model that contains it.
+  /// Exceeding max_model_lag_ms while learning is the ModelStale fault.
+  std::int64_t model_lag_ns(std::int64_t now) noexcept {
+    RuntimeStatus& st = p_.status;
+    const std::uint64_t handled = st.samples_in_model.load(std::memory_order_acquire) +
+                                  st.samples_dropped.load(std::memory_order_relaxed);
+    const bool first = handled == 0 && !st.resumed.load(std::memory_order_relaxed);
+    const std::uint64_t batch = static_cast<std::uint64_t>(first ? n_init_ : n_new_);
+    std::int64_t lag = 0;
+    if (pushed_ >= handled + batch) {
+      // The sample that completed the oldest waiting batch (or the oldest push still known).
+      std::uint64_t k = handled + batch - 1;
+      if (pushed_ - k > kPushTimes) k = pushed_ - kPushTimes;
+      lag = now - push_ns_[k % kPushTimes];
+    }
+    st.model_lag_ns.store(lag, std::memory_order_relaxed);
+    if (lag > st.max_model_lag_ns.load(std::memory_order_relaxed))
+      st.max_model_lag_ns.store(lag, std::memory_order_relaxed);
+    if (max_model_lag_ns_ > 0 && lag > max_model_lag_ns_ &&
+        st.machine.state() == RunState::Learning) {
+      safety_.latch(Reason::ModelStale);
+      st.machine.fault(Reason::ModelStale, tick_, now);
+    }
+    return lag;
+  }
+
   /// tracker_loss = hold (the safety filter does not check the tracker then): a stale tracker
   /// while learning holds position (TrackerHold: the application is not stepped, nothing is
   /// trained) until a fresh frame arrives; while initialising, or held longer than the hold
@@ -282,6 +316,7 @@ class RtLoop {
         Sample s;
         if (p_.app.make_init_sample(measured, tracker_, kD, kR, s)) {
           p_.samples.push(s);
+          note_push(now);
           ++collected_;
           add(st.init_samples, 1);
           add(st.samples_pushed, 1);
@@ -319,6 +354,12 @@ class RtLoop {
   std::int64_t tracker_stale_ns_;
   std::int64_t tracker_hold_timeout_ns_;
   std::int64_t hold_since_ns_ = 0;
+  int n_new_;
+  std::int64_t max_model_lag_ns_;
+  /// When each recent sample was pushed (by sample number, modulo): the model-lag clock.
+  static constexpr std::size_t kPushTimes = 1024;
+  std::int64_t push_ns_[kPushTimes] = {};
+  std::uint64_t pushed_ = 0;
   Hook hook_ = nullptr;
   void* hook_context_ = nullptr;
   std::uint64_t tick_ = 0;

@@ -26,9 +26,18 @@ struct RuntimeStatus {
   std::atomic<std::uint64_t> rate_limited{0};
   std::atomic<std::int64_t> loop_start_ns{0};
   std::atomic<std::int64_t> last_wake_ns{0};
+  /// How long the oldest complete batch has waited for a model that contains it (0 = none
+  /// waits), and the largest such wait of the run [ns, loop clock].
+  std::atomic<std::int64_t> model_lag_ns{0};
+  std::atomic<std::int64_t> max_model_lag_ns{0};
   // worker
   std::atomic<std::uint64_t> samples_dropped{0};  ///< sample ring overflow (drop-oldest)
   std::atomic<std::uint64_t> batches{0};
+  /// Samples the worker has taken from the ring (trained on, successfully or not), and of those
+  /// the ones the published model contains (updated at each publish): the RT loop's model-lag
+  /// supervision compares them with samples_pushed.
+  std::atomic<std::uint64_t> samples_consumed{0};
+  std::atomic<std::uint64_t> samples_in_model{0};
   std::atomic<std::uint64_t> train_failures{0};
   std::atomic<std::uint64_t> publishes{0};
   std::atomic<std::uint64_t> superseded{0};

@@ -41,10 +41,12 @@ enum class Reason : std::uint8_t {
   // not faults (appended: telemetry numbers stay)
   TrackerLost,       ///< Learning -> TrackerHold: no fresh tracker frame (tracker_loss = hold)
   TrackerRecovered,  ///< TrackerHold -> Learning: fresh frames again
+  // a fault (appended)
+  ModelStale,  ///< a complete batch waited longer than max_model_lag_ms for its model
 };
 
 constexpr bool is_fault(Reason r) noexcept {
-  return r >= Reason::NonFiniteCommand && r <= Reason::TooManyOverruns;
+  return (r >= Reason::NonFiniteCommand && r <= Reason::TooManyOverruns) || r == Reason::ModelStale;
 }
 
 constexpr const char* to_string(RunState s) noexcept {
@@ -101,6 +103,8 @@ constexpr const char* to_string(Reason r) noexcept {
       return "tracker lost (holding)";
     case Reason::TrackerRecovered:
       return "tracker recovered";
+    case Reason::ModelStale:
+      return "model lags the samples (max_model_lag_ms)";
   }
   return "?";
 }

@@ -155,6 +155,9 @@ class TrainingWorker {
   void train(int n) noexcept {
     const std::int64_t t0 = monotonic_ns();
     const Status s = learner_.add_batch(inputs_.data(), targets_.data(), n);
+    const std::uint64_t consumed =
+        status_.samples_consumed.load(std::memory_order_relaxed) + static_cast<std::uint64_t>(n);
+    status_.samples_consumed.store(consumed, std::memory_order_relaxed);
     if (s != Status::Ok) status_.train_failures.fetch_add(1, std::memory_order_relaxed);
     // Not changed: the learner kept its previous model, nothing new to publish. Changed, even
     // partly (PartialUpdate: some experts failed and kept theirs), it must be published, or one
@@ -162,6 +165,7 @@ class TrainingWorker {
     if (!model_changed(s)) return;
     learner_.export_snapshot(snapshots_.back());
     snapshots_.publish();
+    status_.samples_in_model.store(consumed, std::memory_order_release);
     trained_any_ = true;
     const std::int64_t dt = monotonic_ns() - t0;
     status_.last_train_ns.store(dt, std::memory_order_relaxed);
