@@ -117,4 +117,48 @@ TEST(OnlineBoundJitter, WellConditionedKbbMakesTheBoundJitterFree) {
   EXPECT_NEAR(F_prod, F_tiny, 1e-2) << "tr P_a = " << old.P.trace();
 }
 
+// The shared-variable path (frozen Z) with theta free: its theta gradient is exact (central
+// differences of the same bound; K_ba = K_aa = K_bb carry the jitter eps sf2, which scales with
+// sf2).
+TEST(OnlineBoundJitter, SharedInducingThetaGradientMatchesCentralDifferences) {
+  using Bound = ogpoe::OnlineBound<1, kM, 1, 200>;
+  static Bound bound;
+  Expert e = start(0.7);
+  double X[40], Y[40];
+  for (int i = 0; i < 40; ++i) {
+    X[i] = -2.5 + 5.0 * i / 39.0;
+    Y[i] = std::sin(1.7 * X[i]) + 0.1 * std::cos(7.0 * i);
+  }
+  ASSERT_EQ(bound.set_batch(X, Y, 20), ogpoe::Status::Ok);
+  bound.clear_old_posterior();
+  double F = 0.0;
+  ASSERT_TRUE(bound.evaluate(e.hyper, e.Z, 1e-6, F, nullptr));
+  Bound::Posterior old;
+  bound.posterior(old);
+  ASSERT_EQ(bound.set_batch(X + 20, Y + 20, 20), ogpoe::Status::Ok);
+  bound.set_old_posterior(e.Z, old.P, old.H, old.const_term);
+  bound.set_shared_inducing(true);
+  ogpoe::GpHyperparameters<1> h = e.hyper;
+  h.kernel.log_sf2 = std::log(0.9);  // theta moved away from the old fit's
+  h.kernel.log_ell(0) = std::log(0.6);
+  h.log_sn2 = std::log(0.03);
+  Bound::Gradient g;
+  ASSERT_TRUE(bound.evaluate(h, e.Z, 1e-6, F, &g));
+  auto at = [&](int k, double d) {
+    ogpoe::GpHyperparameters<1> t = h;
+    if (k == 0) t.kernel.log_sf2 += d;
+    if (k == 1) t.kernel.log_ell(0) += d;
+    if (k == 2) t.log_sn2 += d;
+    double f = 0.0;
+    EXPECT_TRUE(bound.evaluate(t, e.Z, 1e-6, f, nullptr));
+    return f;
+  };
+  const double step = 1e-5;
+  const double analytic[3] = {g.log_sf2, g.log_ell(0), g.log_sn2};
+  for (int k = 0; k < 3; ++k) {
+    const double fd = (at(k, step) - at(k, -step)) / (2.0 * step);
+    EXPECT_NEAR(analytic[k], fd, 1e-6 * (1.0 + std::fabs(fd))) << "component " << k;
+  }
+}
+
 }  // namespace
