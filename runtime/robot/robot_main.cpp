@@ -113,7 +113,7 @@ bool write_results(const std::string& path, const ex::TrajectoryApp& app) {
   f << "pass,index,measured_x_mm,measured_y_mm,measured_z_mm";
   for (const char* m : ex::kModelNames) f << ',' << m << "_x_mm," << m << "_y_mm," << m << "_z_mm";
   for (const char* m : ex::kModelNames) f << ",error_" << m << "_mm";
-  f << ",experts_learned,experts_hybrid\n";
+  f << ",experts_learned,experts_hybrid,tracker_frame,tracker_timestamp_ns\n";
   char buf[64];
   for (int p = 0; p < app.points_total(); ++p) {
     if (app.frames()[static_cast<std::size_t>(p)] == 0) break;  // not measured: the run ended
@@ -134,7 +134,9 @@ bool write_results(const std::string& path, const ex::TrajectoryApp& app) {
       std::snprintf(buf, sizeof buf, ",%.6f", std::sqrt(e));
       f << buf;
     }
-    f << ',' << r.experts_learned << ',' << r.experts_hybrid << '\n';
+    f << ',' << r.experts_learned << ',' << r.experts_hybrid << ','
+      << app.frames()[static_cast<std::size_t>(p)] << ','
+      << app.frame_timestamps()[static_cast<std::size_t>(p)] << '\n';
   }
   return static_cast<bool>(f);
 }

@@ -10,7 +10,7 @@
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 S="" REF="" STEPS=""
-POINTS=24
+POINTS=96  # = POINTS in tests/hil/guest/robot_steps.sh
 args=()
 while [ $# -gt 0 ]; do
   case "$1" in

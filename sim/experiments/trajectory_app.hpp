@@ -88,7 +88,8 @@ class TrajectoryApp final : public ogpoe::runtime::Application<CtrLearner::Snaps
         rt_mean_(rt_mean),
         total_(static_cast<int>(c.points->size()) * c.passes),
         records_(static_cast<std::size_t>(total_)),
-        frames_(static_cast<std::size_t>(total_), 0) {
+        frames_(static_cast<std::size_t>(total_), 0),
+        frame_ns_(static_cast<std::size_t>(total_), 0) {
     model_wait_ms_.reserve(static_cast<std::size_t>(total_));
     TipState t;
     analytical_.solve(c.points->front(), t);
@@ -144,6 +145,7 @@ class TrajectoryApp final : public ogpoe::runtime::Application<CtrLearner::Snaps
           StepRecord& r = records_[static_cast<std::size_t>(point_)];
           for (int k = 0; k < 3; ++k) r.measured_mm[k] = to_robot_mm(in.tracker, k);
           frames_[static_cast<std::size_t>(point_)] = in.tracker.frame;
+          frame_ns_[static_cast<std::size_t>(point_)] = in.tracker.timestamp_ns;
           sample_now_ = true;
           ++pushed_;
           t_phase_ = in.now_ns;
@@ -191,6 +193,8 @@ class TrajectoryApp final : public ogpoe::runtime::Application<CtrLearner::Snaps
   /// frame each measured point was measured in (0: not measured).
   const std::vector<StepRecord>& records() const noexcept { return records_; }
   const std::vector<std::uint32_t>& frames() const noexcept { return frames_; }
+  /// The measured frames' timestamps (the tracker client's edge time, CLOCK_MONOTONIC).
+  const std::vector<std::int64_t>& frame_timestamps() const noexcept { return frame_ns_; }
   int points_total() const noexcept { return total_; }
 
   Durations predict_learned, predict_hybrid, predict_analytical;
@@ -276,6 +280,7 @@ class TrajectoryApp final : public ogpoe::runtime::Application<CtrLearner::Snaps
   int total_;
   std::vector<StepRecord> records_;
   std::vector<std::uint32_t> frames_;
+  std::vector<std::int64_t> frame_ns_;
   std::vector<double> model_wait_ms_;
   Phase phase_ = Phase::Move;
   bool started_ = false;

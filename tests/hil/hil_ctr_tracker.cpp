@@ -3,7 +3,9 @@
 // to those joints, and serves the tip position over the NDI protocol on the master side of a
 // pseudo-terminal, whose slave side is linked to --link (the path ogpoe-robot's tracker_device
 // names). Killing this process closes the pty: the client sees a hang-up.
-//   ogpoe_hil_ctr_tracker vcan0 --link /tmp/ndi-tty [--seconds 300] [--seed S]
+// --frames FILE logs "frame,measured_ns" (CLOCK_MONOTONIC) of every frame, for the robot's
+// measured tracker latency (frame timestamps in its results CSV minus these).
+//   ogpoe_hil_ctr_tracker vcan0 --link /tmp/ndi-tty [--seconds 300] [--seed S] [--frames FILE]
 #include <signal.h>
 #include <unistd.h>
 
@@ -44,7 +46,11 @@ class BusTip final : public sim::TipSource {
         seen_ |= 1U << j;
       }
   }
-  bool tip_position_m(std::uint64_t, double p[3]) noexcept override {
+  void log_frames_to(std::FILE* f) noexcept { log_ = f; }
+  bool tip_position_m(std::uint64_t t_ns, double p[3]) noexcept override {
+    ++frame_;  // SimNdiTracker numbers its frames 1, 2, ... and asks once per frame
+    if (log_ != nullptr)
+      std::fprintf(log_, "%ld,%llu\n", frame_, static_cast<unsigned long long>(t_ns));
     if (seen_ != (1U << co::kCtrJoints) - 1) return false;  // not every drive heard yet
     ctr::TipState tip;
     if (robot_.move_to(q_, tip) != Status::Ok) {
@@ -62,7 +68,9 @@ class BusTip final : public sim::TipSource {
   ctr::TrueRobot robot_;
   ctr::JointVector q_ = ctr::JointVector::Zero();
   unsigned seen_ = 0;
+  long frame_ = 0;
   long frames_ = 0;
+  std::FILE* log_ = nullptr;
   long failed_ = 0;
 };
 }  // namespace
@@ -103,6 +111,9 @@ int main(int argc, char** argv) {
   hal::TermiosSerialPort port;
   if (port.init_fd(m, 115200) != hal::IoStatus::Ok) return 2;
   BusTip tip;
+  const char* frames_path = hil::arg_value(argc, argv, "--frames", "");
+  std::FILE* frames_log = frames_path[0] != '\0' ? std::fopen(frames_path, "w") : nullptr;
+  if (frames_log != nullptr) tip.log_frames_to(frames_log);
   sim::TrackerParams params{};
   if (seed != 0) params.seed = seed;
   sim::SimNdiTracker tracker;
@@ -119,6 +130,7 @@ int main(int argc, char** argv) {
   }
   std::printf("hil_ctr_tracker: %ld frames measured, %ld failed solves\n", tip.frames(),
               tip.failed());
+  if (frames_log != nullptr) std::fclose(frames_log);
   close(s);
   unlink(link);
   return 0;

@@ -21,7 +21,7 @@ POINTS=96
 start_devices() {  # start_devices [drive options]: fresh drives at the CTR home + tracker
   ./ogpoe_hil_drives vcan0 --seconds 600 --ctr-home "$@" > /tmp/drives.log 2>&1 &
   DRIVES=$!
-  ./ogpoe_hil_ctr_tracker vcan0 --link /tmp/ndi-tty > /tmp/tracker.log 2>&1 &
+  ./ogpoe_hil_ctr_tracker vcan0 --link /tmp/ndi-tty --frames /tmp/frames.csv > /tmp/tracker.log 2>&1 &
   TRACKER=$!
   usleep 300000
 }
@@ -67,6 +67,14 @@ check free_space_results [ "$(wc -l < /tmp/results.csv)" -eq $((POINTS + 1)) ]
 check free_space_final_checkpoint [ "$(ckpts)" -ge 1 ]
 echo "@@RESULT points=$POINTS $(grep '^mean error' /tmp/free.log | tr '\n' ' ')"
 stop_devices
+# The tracker's latency as the robot sees it: each measured point's frame timestamp (the
+# client's edge time) minus the time the tracker process measured that frame (same clock).
+awk -F, 'NR == FNR { t[$1] = $2; next } FNR > 1 && ($20 in t) { printf "%.3f\n", ($21 - t[$20]) / 1e6 }' \
+  /tmp/frames.csv /tmp/results.csv | sort -n > /tmp/latency.txt
+n=$(wc -l < /tmp/latency.txt)
+echo "@@LATENCY tracker frames=$n min_ms=$(head -1 /tmp/latency.txt) median_ms=$(sed -n "$(( (n + 1) / 2 ))p" /tmp/latency.txt) max_ms=$(tail -1 /tmp/latency.txt)"
+check tracker_latency_measured [ "$n" -eq "$POINTS" ]
+check tracker_latency_positive awk 'NR == 1 && $1 <= 0 { exit 1 }' /tmp/latency.txt
 cat /tmp/tracker.log
 
 # 2. SIGTERM mid-run: orderly stop (reason signal) and a final checkpoint newer than the last.
