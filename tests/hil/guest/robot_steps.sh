@@ -74,7 +74,9 @@ awk -F, 'NR == FNR { t[$1] = $2; next } FNR > 1 && ($20 in t) { printf "%.3f\n",
 n=$(wc -l < /tmp/latency.txt)
 echo "@@LATENCY tracker frames=$n min_ms=$(head -1 /tmp/latency.txt) median_ms=$(sed -n "$(( (n + 1) / 2 ))p" /tmp/latency.txt) max_ms=$(tail -1 /tmp/latency.txt)"
 check tracker_latency_measured [ "$n" -eq "$POINTS" ]
-check tracker_latency_positive awk 'NR == 1 && $1 <= 0 { exit 1 }' /tmp/latency.txt
+# Frames are measured at 40 Hz whatever the polls; the client back-dates each reply by its wire
+# time at the configured baud, which a pty does not have (so a little below 0 is possible).
+check tracker_latency_plausible awk '$1 < -20 || $1 > 100 { bad = 1 } END { exit bad }' /tmp/latency.txt
 cat /tmp/tracker.log
 
 # 2. SIGTERM mid-run: orderly stop (reason signal) and a final checkpoint newer than the last.
