@@ -22,6 +22,7 @@
 #include "ogpoe/hal/sim_can.hpp"
 #include "ogpoe/hal/sim_serial.hpp"
 #include "ogpoe/runtime/hal_io.hpp"
+#include "ogpoe/runtime/hold_keepalive.hpp"
 #include "ogpoe/runtime/runtime.hpp"
 #include "ogpoe/runtime/timing.hpp"
 #include "ogpoe/sim/cia402_drive.hpp"
@@ -249,34 +250,9 @@ struct World {
 // work itself.
 class TimedIo final : public rt::RobotIo {
  public:
-  explicit TimedIo(rt::HalRobotIo& io) noexcept : io_(io) {}
-  ~TimedIo() override { stop_keepalive(); }
-
-  /// Real time: between the HAL bring-up and the RT loop's first cycle (runtime set-up, thread
-  /// start, mlockall) nothing would cycle the bus, and the first cycle would see a joint state
-  /// older than the stale limit. A helper thread holds the robot (read + write of `hold` at
-  /// 1 kHz) until the RT loop's first read() takes over.
-  void start_keepalive(const rt::JointCommand& hold) {
-    hold_ = hold;
-    ka_stop_.store(false);
-    keepalive_ = std::thread([this] {
-      std::int64_t next = mono_ns();
-      while (!ka_stop_.load(std::memory_order_acquire)) {
-        rt::JointState j{};
-        rt::TrackerSample t{};
-        io_.read(j, t);
-        io_.write(hold_);
-        next += kPeriodNs;
-        while (!ka_stop_.load(std::memory_order_acquire) && mono_ns() < next) {
-          timespec ts{0, 50000};  // short slices: the hand-over waits at most this long
-          nanosleep(&ts, nullptr);
-        }
-      }
-    });
-  }
+  explicit TimedIo(rt::RobotIo& io) noexcept : io_(io) {}
 
   rt::IoResult read(rt::JointState& joints, rt::TrackerSample& tracker) noexcept override {
-    if (keepalive_.joinable()) stop_keepalive();  // first cycle only
     t0_ = mono_ns();
     c0_ = clock_ns(CLOCK_THREAD_CPUTIME_ID);
     return io_.read(joints, tracker);
@@ -298,15 +274,8 @@ class TimedIo final : public rt::RobotIo {
   std::uint64_t over_budget = 0, over_budget_cpu = 0;
 
  private:
-  void stop_keepalive() noexcept {
-    ka_stop_.store(true, std::memory_order_release);
-    if (keepalive_.joinable()) keepalive_.join();
-  }
-  rt::HalRobotIo& io_;
+  rt::RobotIo& io_;
   std::int64_t t0_ = 0, c0_ = 0;
-  rt::JointCommand hold_{};
-  std::atomic<bool> ka_stop_{false};
-  std::thread keepalive_;
 };
 
 // The truth of each measured frame, after the run (the RT thread has ended).
@@ -464,12 +433,15 @@ Result run_runtime(const ExperimentOptions& o, const std::vector<JointVector>& p
     res.runtime.stop_reason = "HAL bring-up failed (drives or tracker)";
     return res;
   }
-  TimedIo io(hal_io);
+  // Real time: the bus is held between the bring-up and the RT loop's first cycle
+  // (hold_keepalive.hpp); TimedIo times the loop's own cycles.
+  rt::HoldKeepaliveIo keepalive(hal_io);
+  TimedIo io(keepalive);
   if (o.realtime) {
     rt::JointCommand hold{};
     for (std::size_t j = 0; j < co::kCtrJoints; ++j)
       hold.position[j] = world->master.joint(j).actual_unit;
-    io.start_keepalive(hold);
+    keepalive.start(hold, kPeriodNs);
   }
   // The RT thread's hybrid mean (the app gives it the RT thread's solvers; the worker has its own).
   CosseratMean rt_mean;
