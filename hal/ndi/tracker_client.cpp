@@ -152,7 +152,13 @@ bool NdiTrackerClient::parse_phsr(const Reply& r) noexcept {
 }
 
 void NdiTrackerClient::on_reply(const Reply& r) noexcept {
-  if (state_ == TrackerState::Stopping && r.kind == Reply::Kind::Binary) return;  // BX in flight
+  // A binary (BX) reply outside Tracking is one still in flight from before: from the previous
+  // session after a restart of the client, or answered after TSTOP. It is not the reply the
+  // bring-up waits for; skip it and keep waiting (the timeout and retries still apply).
+  if (state_ != TrackerState::Tracking && r.kind == Reply::Kind::Binary) {
+    if (state_ != TrackerState::Stopping) ++counters_.bad_replies;
+    return;
+  }
   if (!waiting_) {
     ++counters_.bad_replies;  // unsolicited (e.g. a late reply after a timeout)
     return;

@@ -75,6 +75,24 @@ TEST(NdiTracker, BringUpAndStream) {
   EXPECT_FALSE(rig.tracker.tracking());
 }
 
+// A restart of both ends mid-stream (ogpoe-robot re-opening a restarted tracker): the reply to a
+// BX request sent before the restart is still on the line; the new bring-up skips it (counted)
+// instead of failing on it, and tracks again.
+TEST(NdiTracker, AStaleBxReplyDuringBringUpIsSkipped) {
+  TrackerRig rig;
+  rig.init();
+  ASSERT_TRUE(rig.run_until_tracking());
+  // Mid-stream (the client polls BX as fast as the replies come, so one is always in flight):
+  // the tracker answers it, then both ends start over before the client reads the answer.
+  for (int i = 0; i < 100; ++i) rig.step();
+  rig.client.poll();
+  rig.tracker.poll(rig.clock.now_ns());
+  rig.init();
+  ASSERT_TRUE(rig.run_until_tracking())
+      << ndi::to_string(rig.client.state()) << " " << ndi::to_string(rig.client.error());
+  EXPECT_GE(rig.client.counters().bad_replies, 1u) << "the stale reply was seen and skipped";
+}
+
 TEST(NdiTracker, NoiseMatchesTheAuroraSpec) {
   TrackerRig rig;
   rig.init();

@@ -4,7 +4,10 @@
 // tip of the loopback plant's kinematics evaluated at the drives' actual positions.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "ogpoe/hal/canopen/cia402_master.hpp"
 #include "ogpoe/hal/ndi/tracker_client.hpp"
@@ -175,6 +178,68 @@ TEST(HalRobotIo, DriveFaultMidMotionIsAnIoFaultWithTheCauseInTheMaster) {
       << why;
   EXPECT_NE(format_status(rt2.status()).find("io_fault: drives: drive fault"), std::string::npos)
       << format_status(rt2.status());
+}
+
+// The tracker hand-off of tracker_loss = hold (ogpoe-robot's supervisor): another thread takes the
+// client from the RT thread, re-initialises and restarts it, and gives it back, again and again,
+// while the RT thread keeps cycling. The robot's I/O never fails for the tracker, the client
+// tracks again after each hand-back, and ThreadSanitizer (tsan preset) sees no race.
+TEST(HalRobotIo, TrackerHandOffToASupervisorThread) {
+  World w;
+  ASSERT_TRUE(w.init_ok);
+  HalRobotIo io(w.master, w.client);
+  io.set_tracker_recovery(true);
+  ASSERT_TRUE(io.bring_up(w.mc, 1'000'000, 5'000'000'000ULL, &World::step, &w));
+  JointCommand hold{};
+  for (std::size_t j = 0; j < 6; ++j) hold.position[j] = w.master.joint(j).actual_unit;
+  constexpr int kHandOffs = 5;
+  std::atomic<int> handed_back{0};  // supervisor: hand-offs completed (client given back)
+  std::atomic<int> recovered{0};    // RT side: hand-offs after which fresh frames arrived
+  std::atomic<bool> stop{false};
+  std::thread supervisor([&] {
+    for (int k = 0; k < kHandOffs; ++k) {
+      io.request_tracker_release();
+      while (!io.tracker_released())
+        if (stop.load()) return;
+      // As after the tracker was restarted and its device re-opened.
+      w.tracker.init(w.link.b(), w.tip, sim::TrackerParams{});
+      w.client.init(w.link.a(), w.mc, hal::ndi::TrackerConfig{});
+      w.client.start();
+      io.reattach_tracker();
+      handed_back.store(k + 1);
+      while (recovered.load() < k + 1)  // the RT side confirms fresh frames
+        if (stop.load()) return;
+    }
+  });
+  int io_errors = 0, fresh = 0, seen_generation = 0;
+  std::uint32_t last_frame = 0;
+  // The RT side: cycle; the simulated world advances only while the RT thread owns the tracker
+  // (the test's ManualClock is the one state the two threads would otherwise share).
+  const auto t_end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (recovered.load() < kHandOffs && std::chrono::steady_clock::now() < t_end) {
+    JointState j{};
+    TrackerSample t{};
+    if (io.read(j, t) == IoResult::Error) ++io_errors;
+    if (io.write(hold) == IoResult::Error) ++io_errors;
+    if (io.tracker_released()) continue;
+    World::step(&w);
+    const int gen = handed_back.load();
+    if (gen != seen_generation) {  // a new hand-back: count its frames from now on
+      seen_generation = gen;
+      fresh = 0;
+      last_frame = t.frame;
+    }
+    if (gen > recovered.load() && t.valid && t.frame != last_frame) {
+      last_frame = t.frame;
+      if (++fresh >= 3) recovered.store(gen);
+    }
+  }
+  stop.store(true);
+  supervisor.join();
+  EXPECT_EQ(recovered.load(), kHandOffs);
+  EXPECT_EQ(io_errors, 0);
+  EXPECT_TRUE(w.master.running());
+  EXPECT_TRUE(w.client.tracking());
 }
 
 }  // namespace
