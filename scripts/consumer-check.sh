@@ -32,7 +32,9 @@ cmake --build "$consumer" -j "$jobs"
 # The precompiled shape must come from the archive: ogpoe/shapes/1x10x1x200.hpp declares it
 # extern, so the consumer's object only references the model's members.
 obj="$consumer/CMakeFiles/consumer_shapes.dir/main.cpp.o"
-if ! nm -C "$obj" | grep -q " U ogpoe::OgpoeModel<1, 10, 1, 32, 200>::add_batch("; then
+# (grep reads a file, not a pipe: `nm | grep -q` under pipefail fails when nm dies of SIGPIPE.)
+nm -C "$obj" > "$consumer/symbols.txt"
+if ! grep -q " U ogpoe::OgpoeModel<1, 10, 1, 32, 200>::add_batch(" "$consumer/symbols.txt"; then
   echo "consumer-check: $obj compiles OgpoeModel<1, 10, 1, 32, 200> itself (extern not seen)"
   exit 1
 fi

@@ -62,7 +62,10 @@ if [ -z "$marker" ]; then
 fi
 grc=${marker#@@EXIT rc=}
 tests=$(tr -d '\r' < "$S/console.log" | grep -a -c '^@@TEST ')
-if ! tr -d '\r' < "$S/console.log" | grep -a -q 'PREEMPT_RT'; then
+# No `tr | grep -q` here: grep -q exits at the first match, tr then dies of SIGPIPE, and with
+# pipefail the pipeline "fails" -- a passing run reported as not PREEMPT_RT whenever tr had
+# not finished writing (the flakiness seen under load).
+if ! grep -a -q 'PREEMPT_RT' "$S/console.log"; then
   echo "hil: FAIL: the guest kernel is not PREEMPT_RT"
   exit 1
 fi
