@@ -164,6 +164,14 @@ void NdiTrackerClient::on_reply(const Reply& r) noexcept {
     return;
   }
   waiting_ = false;
+  // INIT is the first command after a (re)connect: an ERROR to it is often the tracker's answer
+  // to bytes left on the line from before (half a command, a BX of the previous session), not
+  // to this INIT. Send it again, within the same retry budget as a timeout.
+  if (r.is_error() && state_ == TrackerState::Initialising && tries_ <= config_.max_retries) {
+    ++counters_.error_replies;
+    resend();
+    return;
+  }
   if (r.is_error()) {
     ++counters_.error_replies;
     fail(TrackerError::ErrorReply, r.error_code());

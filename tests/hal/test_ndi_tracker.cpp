@@ -209,10 +209,25 @@ TEST(NdiTracker, SilentTrackerFailsBringUpAfterRetries) {
 TEST(NdiTracker, ErrorReplyIsReportedWithItsCode) {
   TrackerRig rig;
   rig.init();
-  rig.link.corrupt_next_byte(rig.link.a(), 0x20);  // "INIT" -> "iNIT": tracker says ERROR01
-  EXPECT_FALSE(rig.run_until_tracking(200));
+  rig.client.start();
+  for (int i = 0; i < 200 && rig.client.state() == ndi::TrackerState::Initialising; ++i) rig.step();
+  ASSERT_EQ(rig.client.state(), ndi::TrackerState::Searching);
+  rig.link.corrupt_next_byte(rig.link.a(), 0x20);  // the next command (PINIT) garbled: ERROR01
+  for (int i = 0; i < 200 && rig.client.state() != ndi::TrackerState::Error; ++i) rig.step();
+  EXPECT_FALSE(rig.client.tracking());
   EXPECT_EQ(rig.client.error(), ndi::TrackerError::ErrorReply);
   EXPECT_EQ(rig.client.error_code(), 0x01);
+}
+
+// INIT, the first command after a (re)connect, answered with ERROR (here: the command garbled on
+// the line) is sent again within the retry budget, and the bring-up goes on.
+TEST(NdiTracker, AnErrorToInitIsRetried) {
+  TrackerRig rig;
+  rig.init();
+  rig.link.corrupt_next_byte(rig.link.a(), 0x20);  // "INIT" -> "iNIT": tracker says ERROR01
+  EXPECT_TRUE(rig.run_until_tracking(1000)) << ndi::to_string(rig.client.error());
+  EXPECT_GE(rig.client.counters().error_replies, 1u);
+  EXPECT_GE(rig.client.counters().retries, 1u);
 }
 
 TEST(NdiTracker, CommandCrcIsChecked) {
