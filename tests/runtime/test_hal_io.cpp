@@ -7,7 +7,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "ogpoe/hal/canopen/cia402_master.hpp"
 #include "ogpoe/hal/ndi/tracker_client.hpp"
@@ -193,6 +195,11 @@ TEST(HalRobotIo, TrackerHandOffToASupervisorThread) {
   JointCommand hold{};
   for (std::size_t j = 0; j < 6; ++j) hold.position[j] = w.master.joint(j).actual_unit;
   constexpr int kHandOffs = 5;
+  // A re-opened device is a new line (a new pty or USB device): what the old session left in
+  // flight stays on the old one.
+  std::vector<std::unique_ptr<hal::SimSerialLink>> lines;
+  for (int k = 0; k < kHandOffs; ++k)
+    lines.push_back(std::make_unique<hal::SimSerialLink>(w.mc, 115200));
   std::atomic<int> handed_back{0};  // supervisor: hand-offs completed (client given back)
   std::atomic<int> recovered{0};    // RT side: hand-offs after which fresh frames arrived
   std::atomic<bool> stop{false};
@@ -202,8 +209,9 @@ TEST(HalRobotIo, TrackerHandOffToASupervisorThread) {
       while (!io.tracker_released())
         if (stop.load()) return;
       // As after the tracker was restarted and its device re-opened.
-      w.tracker.init(w.link.b(), w.tip, sim::TrackerParams{});
-      w.client.init(w.link.a(), w.mc, hal::ndi::TrackerConfig{});
+      hal::SimSerialLink& line = *lines[static_cast<std::size_t>(k)];
+      w.tracker.init(line.b(), w.tip, sim::TrackerParams{});
+      w.client.init(line.a(), w.mc, hal::ndi::TrackerConfig{});
       w.client.start();
       io.reattach_tracker();
       handed_back.store(k + 1);
