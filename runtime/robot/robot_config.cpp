@@ -20,32 +20,7 @@ using runtime::ConfigError;
 using namespace runtime::config_text;
 namespace co = hal::canopen;
 
-// A key's parser: empty on success, else what was expected.
-using Setter = std::function<std::string(const std::string&, RobotConfig&)>;
-
-template <typename T>
-Setter int_key(T RobotConfig::*field, long long lo, long long hi) {
-  return [field, lo, hi](const std::string& v, RobotConfig& c) -> std::string {
-    long long x = 0;
-    if (!parse_int(v, lo, hi, x))
-      return "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    c.*field = static_cast<T>(x);
-    return {};
-  };
-}
-
-Setter double_key(double RobotConfig::*field, double lo, double hi) {
-  return [field, lo, hi](const std::string& v, RobotConfig& c) -> std::string {
-    double x = 0;
-    if (!parse_double(v, lo, hi, x)) {
-      std::ostringstream os;
-      os << "a number in [" << lo << ", " << hi << "]";
-      return os.str();
-    }
-    c.*field = x;
-    return {};
-  };
-}
+using Setter = runtime::config_text::Setter<RobotConfig>;
 
 template <typename T, std::size_t N>
 Setter number_list_key(T (RobotConfig::*field)[N], double lo, double hi, bool integer) {
@@ -69,13 +44,6 @@ Setter number_list_key(T (RobotConfig::*field)[N], double lo, double hi, bool in
       }
     }
     for (std::size_t i = 0; i < N; ++i) (c.*field)[i] = parsed[i];
-    return {};
-  };
-}
-
-Setter string_key(std::string RobotConfig::*field) {
-  return [field](const std::string& v, RobotConfig& c) -> std::string {
-    c.*field = v;
     return {};
   };
 }

@@ -59,32 +59,7 @@ using namespace config_text;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A key's parser: returns an empty string on success, else what was expected.
-using Setter = std::function<std::string(const std::string&, RuntimeConfig&)>;
-
-template <typename T>
-Setter int_key(T RuntimeConfig::*field, long long lo, long long hi) {
-  return [field, lo, hi](const std::string& v, RuntimeConfig& c) -> std::string {
-    long long x = 0;
-    if (!parse_int(v, lo, hi, x))
-      return "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    c.*field = static_cast<T>(x);
-    return {};
-  };
-}
-
-Setter double_key(double RuntimeConfig::*field, double lo, double hi) {
-  return [field, lo, hi](const std::string& v, RuntimeConfig& c) -> std::string {
-    double x = 0;
-    if (!parse_double(v, lo, hi, x)) {
-      std::ostringstream os;
-      os << "a number in [" << lo << ", " << hi << "]";
-      return os.str();
-    }
-    c.*field = x;
-    return {};
-  };
-}
+using Setter = config_text::Setter<RuntimeConfig>;
 
 Setter list_key(double (RuntimeConfig::*field)[kMaxJoints], double lo, double hi) {
   return [field, lo, hi](const std::string& v, RuntimeConfig& c) -> std::string {
@@ -97,13 +72,6 @@ Setter list_key(double (RuntimeConfig::*field)[kMaxJoints], double lo, double hi
     for (std::size_t i = 0; i < items.size(); ++i)
       if (!parse_double(items[i], lo, hi, parsed[i])) return expect.str();
     for (std::size_t i = 0; i < items.size(); ++i) (c.*field)[i] = parsed[i];
-    return {};
-  };
-}
-
-Setter string_key(std::string RuntimeConfig::*field) {
-  return [field](const std::string& v, RuntimeConfig& c) -> std::string {
-    c.*field = v;
     return {};
   };
 }

@@ -8,6 +8,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -95,6 +97,43 @@ bool parse_int(const std::string& v, long long lo, long long hi, long long& out)
 bool parse_double(const std::string& v, double lo, double hi, double& out);
 /// Comma-separated items, trimmed (a trailing comma gives an empty last item).
 std::vector<std::string> split_list(const std::string& v);
+
+/// A key's parser for a configuration struct C: empty on success, else what was expected.
+template <class C>
+using Setter = std::function<std::string(const std::string&, C&)>;
+
+template <class C, typename T>
+Setter<C> int_key(T C::*field, long long lo, long long hi) {
+  return [field, lo, hi](const std::string& v, C& c) -> std::string {
+    long long x = 0;
+    if (!parse_int(v, lo, hi, x))
+      return "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    c.*field = static_cast<T>(x);
+    return {};
+  };
+}
+
+template <class C>
+Setter<C> double_key(double C::*field, double lo, double hi) {
+  return [field, lo, hi](const std::string& v, C& c) -> std::string {
+    double x = 0;
+    if (!parse_double(v, lo, hi, x)) {
+      std::ostringstream os;
+      os << "a number in [" << lo << ", " << hi << "]";
+      return os.str();
+    }
+    c.*field = x;
+    return {};
+  };
+}
+
+template <class C>
+Setter<C> string_key(std::string C::*field) {
+  return [field](const std::string& v, C& c) -> std::string {
+    c.*field = v;
+    return {};
+  };
+}
 }  // namespace config_text
 
 /// Parses `text` over the defaults already in `config`. Returns false and fills `error` on the
