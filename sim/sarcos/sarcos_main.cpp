@@ -35,6 +35,7 @@ struct Args {
   int exact_fit_n = 1000;    ///< the hyperparameters are fitted on this many of the subset's points
   int exact_refine = 4;      ///< then refined with this many evaluations on subsets <= 2000
   unsigned seed = 1;
+  int torque = 0;  ///< 0-based joint whose torque is the target (--torque N, 1-7)
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -50,6 +51,7 @@ const char* kUsage =
     "ogpoe-sarcos [--data-dir DIR] [--sets real,gpml,file:NAME] [--rows N] [--test-rows N]\n"
     "             [--variants LIST] [--sweep] [--no-joints7] [--exact N1,N2|none]\n"
     "             [--exact-evals E] [--exact-fit-n N] [--exact-refine E] [--seed S] [--json OUT]\n"
+    "             [--torque N]   (target: joint N's torque, 1-7; default 1)\n"
     "  DIR (or OGPOE_DATA_DIR) holds sarcos_real/ and sarcos/ (see docs/results/sarcos.md).\n"
     "  sets: real, gpml, or file:NAME for DIR/NAME_{train,test}.csv[.gz] in the same 28-column\n"
     "        format (e.g. written by ogpoe-arm-data, docs/arm.md)\n"
@@ -60,6 +62,7 @@ const char* kUsage =
     "            lambdaX.Y (the paper's variant with lambda X.Y); modifiers joined by '+':\n"
     "            nearN warmN fzitN calN orcN freeze fixz itN priorS noellcap lamX mN\n"
     "            sfmaxX snmaxX ellmaxX (upper bounds of sf2, sn2, l)\n"
+    "            jitJ (relative jitter) marginX (inducing inputs within X of the batch)\n"
     "  --near N1,N2  also score gPoE/rBCM over the N nearest experts   --theta  print theta\n";
 
 bool parse(int argc, char** argv, Args& a) {
@@ -93,7 +96,13 @@ bool parse(int argc, char** argv, Args& a) {
       a.exact_fit_n = std::atoi(val().c_str());
     else if (k == "--exact-refine")
       a.exact_refine = std::atoi(val().c_str());
-    else if (k == "--seed")
+    else if (k == "--torque") {
+      a.torque = std::atoi(val().c_str()) - 1;
+      if (a.torque < 0 || a.torque > 6) {
+        std::fprintf(stderr, "ogpoe-sarcos: --torque takes 1..7\n");
+        return false;
+      }
+    } else if (k == "--seed")
       a.seed = static_cast<unsigned>(std::atoi(val().c_str()));
     else if (k == "--exact") {
       a.exact.clear();
@@ -152,7 +161,7 @@ void print_row(const std::string& set, const std::string& name, const Scores& s,
 // Exact-GP hyperparameters (standardised units) fitted on `n` training rows: the first n in
 // stream order (a calibration stretch the stream then learns from again), or n random rows
 // (an oracle for diagnostics: it has seen the whole trajectory).
-ExactGpFit fit_hyper(const DataSet& ds, int n, bool random, unsigned seed, int evals) {
+ExactGpFit fit_hyper(const DataSet& ds, int n, bool random, unsigned seed, int evals, int torque) {
   std::vector<double> mean, sd;
   column_stats(ds.train, mean, sd);
   n = std::min(n, ds.train.n);
@@ -164,7 +173,7 @@ ExactGpFit fit_hyper(const DataSet& ds, int n, bool random, unsigned seed, int e
   }
   Eigen::MatrixXd X(n, kInputs);
   Eigen::VectorXd y(n);
-  const std::size_t c = kInputs;  // joint 1
+  const auto c = static_cast<std::size_t>(kInputs + torque);
   for (int i = 0; i < n; ++i) {
     const double* row = ds.train.row(idx[static_cast<std::size_t>(i)]);
     for (int d = 0; d < kInputs; ++d)
@@ -200,11 +209,12 @@ struct Calibration {
   std::vector<std::pair<std::string, ExactGpFit>> fits;
   const DataSet* ds = nullptr;
   int evals = 40;
+  int torque = 0;
   const ExactGpFit& get(int n, bool random) {
     const std::string key = (random ? "orc" : "cal") + std::to_string(n);
     for (const auto& [k, f] : fits)
       if (k == key) return f;
-    fits.emplace_back(key, fit_hyper(*ds, n, random, 1, evals));
+    fits.emplace_back(key, fit_hyper(*ds, n, random, 1, evals, torque));
     const ExactGpFit& f = fits.back().second;
     std::printf("  %s: exact-GP fit on %d %s rows, %d NLML evaluations, %.1f s\n", key.c_str(), n,
                 random ? "random" : "first", f.evaluations, f.fit_seconds);
@@ -289,6 +299,10 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.max_iterations = static_cast<int>(num(t, 2));
     } else if (t.rfind("prior", 0) == 0) {
       o.log_prior_std = num(t, 5);
+    } else if (t.rfind("jit", 0) == 0) {
+      o.jitter = num(t, 3);
+    } else if (t.rfind("margin", 0) == 0) {
+      o.inducing_margin = num(t, 6);
     } else if (t.rfind("lam", 0) == 0) {
       o.lambda = num(t, 3);
     } else if (t.rfind("m", 0) == 0) {
@@ -416,7 +430,7 @@ void exact_baselines(Out& out, const DataSet& ds, const Args& a) {
   h.log_ell = Eigen::VectorXd::Constant(kInputs, std::log(std::sqrt(double(kInputs))));
   h.log_sf2 = 0.0;
   h.log_sn2 = std::log(0.01);
-  const std::size_t c = kInputs;  // joint 1
+  const auto c = static_cast<std::size_t>(kInputs + a.torque);
   for (int n : a.exact) {
     n = std::min(n, ds.train.n);
     Eigen::MatrixXd X(n, kInputs);
@@ -452,8 +466,8 @@ void exact_baselines(Out& out, const DataSet& ds, const Args& a) {
     char more[96];
     std::snprintf(more, sizeof more, "(%d NLML evaluations%s, nlml %.1f, predict %.2f s)",
                   h.evaluations, h.evaluations == 0 ? " (previous fit)" : "", h.nlml, pt);
-    report_baseline(out, ds.name, "exact GP " + std::to_string(n) + " random", score(ds, {0}, P),
-                    h.fit_seconds + pt, more);
+    report_baseline(out, ds.name, "exact GP " + std::to_string(n) + " random",
+                    score(ds, {a.torque}, P), h.fit_seconds + pt, more);
   }
 }
 
@@ -486,10 +500,11 @@ int main(int argc, char** argv) {
     out.line("{\"set\":\"" + ds.name + "\",\"kind\":\"data\",\"train\":" +
              std::to_string(ds.train.n) + ",\"test\":" + std::to_string(ds.test.n) +
              ",\"held_out\":" + std::to_string(ds.n_held_out) + "}");
-    linear_baseline(out, ds, {0});
+    linear_baseline(out, ds, {a.torque});
     Calibration cal;
     cal.ds = &ds;
     cal.evals = a.exact_evals;
+    cal.torque = a.torque;
     for (const auto& v : split(a.variants)) {
       StreamOptions o;
       int M = 50;
@@ -498,6 +513,7 @@ int main(int argc, char** argv) {
         return 2;
       }
       o.nearest_scores = a.nearest;
+      o.joints = {a.torque};
       StreamResult r;
       if (!run_shape(M, 1, ds, o, r)) {
         std::printf("%s: M = %d not built (OGPOE_SARCOS_SWEEP_SHAPES=OFF)\n", v.c_str(), M);

@@ -71,6 +71,8 @@ struct StreamOptions {
   /// Also score gPoE and rBCM fused over only the n nearest experts, for each n here (the same
   /// trained model: fusion does not affect training). Named "gpoe@n", "rbcm@n".
   std::vector<int> nearest_scores;
+  double jitter = 0.0;           ///< > 0: ExpertFitOptions::jitter_relative
+  double inducing_margin = 0.0;  ///< > 0: ExpertFitOptions::inducing_margin
 };
 
 struct Scores {
@@ -187,6 +189,8 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.fusion_nearest = o.fusion_nearest;
   cfg.shared_hyper_after_samples = o.shared_hyper_after;
   cfg.frozen_max_iterations = o.frozen_iterations;
+  if (o.jitter > 0.0) cfg.fit.jitter_relative = o.jitter;
+  if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;
   if (model->configure(cfg) != ogpoe::Status::Ok) {
     std::fprintf(stderr, "sarcos: variant '%s': the model rejected its configuration\n",
                  o.name.c_str());
