@@ -58,11 +58,17 @@ const char* kUsage =
     "  variants: paper (M=50, lambda=3.5, radius rule, l <= 2 lambda), single (lambda=inf, K=1),\n"
     "            shared (lambda 2, theta shared and frozen after 1,000 samples, gPoE of 3 "
     "nearest),\n"
+    "            robust (shared, lambda 1.5, capacity policy grow, novelty splits 0.1),\n"
     "            coarse (lambda 5, no l cap), noellcap, prior, sqrule,\n"
     "            lambdaX.Y (the paper's variant with lambda X.Y); modifiers joined by '+':\n"
     "            nearN warmN fzitN calN orcN freeze fixz itN priorS noellcap lamX mN\n"
     "            sfmaxX snmaxX ellmaxX (upper bounds of sf2, sn2, l)\n"
     "            jitJ (relative jitter) marginX (inducing inputs within X of the batch)\n"
+    "            llX (after the warm-up, partition radius X in shared lengthscales)\n"
+    "            grow (capacity policy: the radius grows as the capacity fills)\n"
+    "            res (shared theta refitted on a reservoir sample of the stream)\n"
+    "            refitsN (at most N refits after the first) resevN (NLML evaluations per fit)\n"
+    "            novV (novelty splits: latent variance > V x prior at the nearest expert)\n"
     "  --near N1,N2  also score gPoE/rBCM over the N nearest experts   --theta  print theta\n";
 
 bool parse(int argc, char** argv, Args& a) {
@@ -252,6 +258,14 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
     o.lambda = 2.0;
     o.shared_hyper_after = 1000;
     o.fusion_nearest = 3;
+  } else if (v == "robust") {
+    // Issue 14's configuration (docs/results/robots.md): shared plus lambda 1.5, the grow-radius
+    // capacity policy and novelty splits at 0.1; the same as ogpoe-stream --config robust.
+    o.lambda = 1.5;
+    o.shared_hyper_after = 1000;
+    o.fusion_nearest = 3;
+    o.grow_radius = true;
+    o.novelty = 0.1;
   } else if (v == "noellcap") {
     o.ell_bound_from_lambda = false;
   } else if (v == "prior") {
@@ -299,6 +313,18 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.max_iterations = static_cast<int>(num(t, 2));
     } else if (t.rfind("prior", 0) == 0) {
       o.log_prior_std = num(t, 5);
+    } else if (t == "res") {
+      o.reservoir = true;
+    } else if (t.rfind("nov", 0) == 0) {
+      o.novelty = num(t, 3);
+    } else if (t.rfind("refits", 0) == 0) {
+      o.reservoir_refits = static_cast<int>(num(t, 6));
+    } else if (t.rfind("resev", 0) == 0) {
+      o.reservoir_evals = static_cast<int>(num(t, 5));
+    } else if (t == "grow") {
+      o.grow_radius = true;
+    } else if (t.rfind("ll", 0) == 0) {
+      o.lambda_lengthscales = num(t, 2);
     } else if (t.rfind("jit", 0) == 0) {
       o.jitter = num(t, 3);
     } else if (t.rfind("margin", 0) == 0) {
@@ -339,11 +365,13 @@ void print_expert_theta(const StreamResult& r) {
 
 void report_stream(Out& out, const std::string& set, const StreamResult& r, const char* kind) {
   char extra[256];
-  std::snprintf(extra, sizeof extra,
-                "K %d  train %.1f s (CPU %.1f s)  update ms %.1f/%.1f/%.1f  predict us %.1f  preq "
-                "nMSE %.4f",
-                r.K, r.train_seconds, r.train_cpu_seconds, r.update_ms.median, r.update_ms.p99,
-                r.update_ms.max, r.predict_us.median, r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0]);
+  std::snprintf(
+      extra, sizeof extra,
+      "K %d hits %ld  train %.1f s (CPU %.1f s)  update ms %.1f/%.1f/%.1f  predict us %.1f  "
+      "preq nMSE %.4f",
+      r.K, r.capacity_hits, r.train_seconds, r.train_cpu_seconds, r.update_ms.median,
+      r.update_ms.p99, r.update_ms.max, r.predict_us.median,
+      r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0]);
   std::string joints;
   for (int j : r.opt.joints) joints += (joints.empty() ? "" : ",") + std::to_string(j + 1);
   for (const auto& [fusion, s] : r.fusion_scores) {

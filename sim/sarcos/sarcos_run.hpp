@@ -71,8 +71,14 @@ struct StreamOptions {
   /// Also score gPoE and rBCM fused over only the n nearest experts, for each n here (the same
   /// trained model: fusion does not affect training). Named "gpoe@n", "rbcm@n".
   std::vector<int> nearest_scores;
-  double jitter = 0.0;           ///< > 0: ExpertFitOptions::jitter_relative
-  double inducing_margin = 0.0;  ///< > 0: ExpertFitOptions::inducing_margin
+  double jitter = 0.0;               ///< > 0: ExpertFitOptions::jitter_relative
+  double inducing_margin = 0.0;      ///< > 0: ExpertFitOptions::inducing_margin
+  double lambda_lengthscales = 0.0;  ///< OgpoeConfig::lambda_lengthscales
+  bool grow_radius = false;          ///< OgpoeConfig::capacity_policy = GrowRadius
+  bool reservoir = false;            ///< OgpoeConfig::shared_hyper_from_reservoir
+  int reservoir_refits = -1;         ///< OgpoeConfig::reservoir_refits
+  int reservoir_evals = 40;          ///< OgpoeConfig::reservoir_fit_evaluations
+  double novelty = 0.0;              ///< OgpoeConfig::novelty_variance
 };
 
 struct Scores {
@@ -190,6 +196,12 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.shared_hyper_after_samples = o.shared_hyper_after;
   cfg.frozen_max_iterations = o.frozen_iterations;
   if (o.jitter > 0.0) cfg.fit.jitter_relative = o.jitter;
+  cfg.lambda_lengthscales = o.lambda_lengthscales;
+  if (o.grow_radius) cfg.capacity_policy = ogpoe::CapacityPolicy::GrowRadius;
+  cfg.shared_hyper_from_reservoir = o.reservoir;
+  cfg.reservoir_refits = o.reservoir_refits;
+  cfg.reservoir_fit_evaluations = o.reservoir_evals;
+  cfg.novelty_variance = o.novelty;
   if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;
   if (model->configure(cfg) != ogpoe::Status::Ok) {
     std::fprintf(stderr, "sarcos: variant '%s': the model rejected its configuration\n",

@@ -43,6 +43,11 @@ const char* stream_usage() {
          "                    [--inducing FILE] [--prequential] [--seed S]\n"
          "                    [--predictions OUT.csv] [--quiet] [--jitter J] [--max-evals E]\n"
          "                    [--shared-after W] [--frozen-iter I] [--fusion-nearest N]\n"
+         "                    [--capacity-policy nearest|grow] [--lambda-lengthscales L]\n"
+         "                    [--hyper-from-reservoir] [--novelty V] [--config paper|robust]\n"
+         "  --config robust: lambda 1.5 (standardised units) unless --lambda is given, theta\n"
+         "  shared after 1000 samples, fusion over the 3 nearest experts, capacity policy grow,\n"
+         "  novelty splits at 0.1 (docs/stream.md); paper (default): the flags as given.\n"
          "Learns online from the training CSV (file order, batches of B after the first N\n"
          "initialising rows) and evaluates on the test CSV. Prints one JSON object on the last\n"
          "line of stdout; progress goes to stderr. The algorithm is deterministic: --seed is\n"
@@ -132,6 +137,32 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
         error = "--jitter must be a number >= 0";
         return false;
       }
+    } else if (k == "--capacity-policy") {
+      if (!value(v)) return false;
+      const std::string p = v;
+      if (p != "nearest" && p != "grow") {
+        error = "--capacity-policy takes nearest or grow; got '" + p + "'";
+        return false;
+      }
+      a.grow_radius = p == "grow";
+    } else if (k == "--config") {
+      if (!value(v)) return false;
+      a.config = v;
+      if (a.config != "paper" && a.config != "robust") {
+        error = "--config takes paper or robust; got '" + a.config + "'";
+        return false;
+      }
+    } else if (k == "--hyper-from-reservoir") {
+      a.hyper_from_reservoir = true;
+    } else if (k == "--lambda-lengthscales" || k == "--novelty") {
+      if (!value(v)) return false;
+      double& dst = k == "--novelty" ? a.novelty : a.lambda_lengthscales;
+      const bool ok = parse_double(v, dst) && std::isfinite(dst) && dst >= 0.0 &&
+                      (k != "--novelty" || dst <= 1.0);
+      if (!ok) {
+        error = k + (k == "--novelty" ? " must be in [0, 1]" : " must be a number >= 0");
+        return false;
+      }
     } else if (k == "--lambda") {
       if (!value(v)) return false;
       if (!parse_double(v, a.lambda) || !(a.lambda > 0.0)) {
@@ -182,6 +213,13 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
   if (a.train.empty() || a.test.empty()) {
     error = "--train and --test are required";
     return false;
+  }
+  if (a.config == "robust") {
+    if (!(a.lambda > 0.0)) a.lambda = 1.5;
+    if (a.shared_after == 0) a.shared_after = 1000;
+    if (a.fusion_nearest == 0) a.fusion_nearest = 3;
+    if (a.novelty == 0.0) a.novelty = 0.1;
+    a.grow_radius = true;
   }
   if (a.dim < 1 || a.M < 1 || a.batch < 1 || !(a.lambda > 0.0)) {
     error = "--dim, --M, --batch (positive integers) and --lambda (positive) are required";

@@ -27,6 +27,15 @@ struct StreamArgs {
   int shared_after = 0;    ///< --shared-after W: theta shared and frozen after W samples
   int frozen_iter = 0;     ///< --frozen-iter I: Z iterations once theta is shared and frozen
   int fusion_nearest = 0;  ///< --fusion-nearest n: fuse only the n nearest experts (0: all)
+  // Issue 14's robustness options (docs/model.md, docs/math.md 7); defaults = unchanged.
+  bool grow_radius = false;           ///< --capacity-policy grow (default nearest)
+  double lambda_lengthscales = 0.0;   ///< --lambda-lengthscales L: partition in shared-l units
+  bool hyper_from_reservoir = false;  ///< --hyper-from-reservoir: shared theta from a reservoir
+  double novelty = 0.0;               ///< --novelty V: novelty splits at V x prior variance
+  /// --config paper (default: the paper's algorithm, every flag as given) or robust (issue 14's
+  /// configuration, docs/stream.md: lambda 1.5 unless given, --shared-after 1000,
+  /// --fusion-nearest 3, --capacity-policy grow, --novelty 0.1 unless given).
+  std::string config = "paper";
 };
 
 /// Column-major numeric tables: inputs (dim x n) and targets (R x n).

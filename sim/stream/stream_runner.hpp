@@ -84,6 +84,10 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   if (a.jitter >= 0.0) cfg.fit.jitter_relative = a.jitter;
   cfg.shared_hyper_after_samples = a.shared_after;
   cfg.frozen_max_iterations = a.frozen_iter;
+  if (a.grow_radius) cfg.capacity_policy = ogpoe::CapacityPolicy::GrowRadius;
+  cfg.lambda_lengthscales = a.lambda_lengthscales;
+  cfg.shared_hyper_from_reservoir = a.hyper_from_reservoir;
+  cfg.novelty_variance = a.novelty;
   cfg.fusion_nearest = a.fusion_nearest;
   cfg.fit.freeze_inducing = a.freeze_z;
   cfg.fit.freeze_hyperparameters = a.freeze_hyper;

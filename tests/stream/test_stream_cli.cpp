@@ -159,4 +159,36 @@ TEST(StreamCli, BadInputsExitWithOneClearLine) {
   EXPECT_NE(r.err_tail.find("unknown option"), std::string::npos) << r.err_tail;
 }
 
+// Issue 14: --config robust needs no --lambda; the robustness knobs are flags with checked
+// values; --config paper (the default) keeps the paper's algorithm.
+TEST(StreamCli, RobustConfigurationAndItsFlags) {
+  const std::string train = write_toy("toy_train3.csv", true),
+                    test = write_toy("toy_test3.csv", false);
+  const std::string base = "--train " + train + " --test " + test +
+                           " --dim 1 --M 10 --batch 20 --init 20 --standardize --quiet";
+  ToolRun r = run(base + " --config robust");
+  ASSERT_EQ(r.status, 0) << r.err_tail;
+  std::string out = r.out;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  const std::string last =
+      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  EXPECT_EQ(json_number(last, "capacity_hits"), 0) << last;
+  EXPECT_LT(json_number(last, "rmse"), 0.12) << last;
+  EXPECT_EQ(json_number(last, "samples"), 500) << last;
+  r = run(base +
+          " --lambda 0.5 --capacity-policy grow --novelty 0.2 --lambda-lengthscales 2 "
+          "--hyper-from-reservoir --shared-after 100");
+  EXPECT_EQ(r.status, 0) << r.err_tail;
+  r = run(base);  // the paper's configuration still needs --lambda
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err_tail.find("--lambda"), std::string::npos) << r.err_tail;
+  for (const char* bad :
+       {" --config fast", " --lambda 0.5 --capacity-policy merge", " --lambda 0.5 --novelty 1.5",
+        " --lambda 0.5 --lambda-lengthscales -1"}) {
+    r = run(base + bad);
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_FALSE(r.err_tail.empty()) << bad;
+  }
+}
+
 }  // namespace

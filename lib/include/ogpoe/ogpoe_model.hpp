@@ -10,18 +10,28 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 
 #include "ogpoe/model/crc32.hpp"
 #include "ogpoe/model/dp_means.hpp"
 #include "ogpoe/model/fusion.hpp"
 #include "ogpoe/model/wire.hpp"
+#include "ogpoe/sparse_gp/exact_hyper_fit.hpp"
 #include "ogpoe/sparse_gp/expert.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/predictor.hpp"
 #include "ogpoe/status.hpp"
 
 namespace ogpoe {
+
+/// What happens to a sample that would open a cluster beyond the expert capacity
+/// (docs/model.md, "Capacity policy").
+enum class CapacityPolicy {
+  Nearest,     ///< it joins the nearest cluster (a capacity hit); the radius never changes
+  GrowRadius,  ///< the opening radius grows as the capacity fills: x sqrt(2) each time the free
+               ///< capacity halves, so the last free slots go to ever coarser clusters
+};
 
 template <int D, int R>
 struct OgpoeConfig {
@@ -56,7 +66,40 @@ struct OgpoeConfig {
   /// closed form). docs/model.md, "Shared hyperparameters".
   std::int64_t shared_hyper_after_samples = 0;
   int frozen_max_iterations = 0;
+  /// > 0: once theta is shared and frozen, DP-means measures distances in units of the shared
+  /// lengthscales, d^2 = sum_d ((x_d - mu_d) / l_d)^2, and opens a cluster beyond this radius
+  /// (docs/model.md, "Partition in the kernel's metric"). 0: lambda in scaled input units always.
+  double lambda_lengthscales = 0.0;
+  CapacityPolicy capacity_policy = CapacityPolicy::Nearest;
+  /// With shared_hyper_after_samples = W > 0: the shared theta is fitted (exact GP marginal
+  /// likelihood, sparse_gp/exact_hyper_fit.hpp) on a uniform random sample of kReservoir rows of
+  /// the whole stream so far, kept in fixed memory (reservoir sampling), at W samples and again
+  /// each time the sample count doubles, instead of being taken from the expert with the most
+  /// samples (docs/model.md, "Shared hyperparameters from a reservoir"). Experts adopt a new theta
+  /// at their next update.
+  bool shared_hyper_from_reservoir = false;
+  /// NLML evaluations of one reservoir fit, and how many refits follow the first (-1: one each
+  /// time the sample count doubles, for ever).
+  int reservoir_fit_evaluations = 40;
+  int reservoir_refits = -1;
+  /// > 0: a sample within the radius also opens a cluster when the nearest cluster's expert (as
+  /// it stood before the batch) is this unsure there: latent variance > novelty_variance x its
+  /// prior variance (docs/model.md, "Novelty splits"). A coarse lambda then cannot leave one
+  /// expert with M inducing points for a region it cannot represent. Novelty splits use at most
+  /// half the capacity. 0: the radius alone (the paper).
+  double novelty_variance = 0.0;
 };
+
+/// The opening radius under CapacityPolicy::GrowRadius with `count` of `limit` clusters in use:
+/// radius * 2^(j/2), j = floor(log2(limit / (limit - count))) (docs/model.md eq. C1).
+inline double grown_radius(double radius, int count, int limit) noexcept {
+  if (count >= limit) return std::numeric_limits<double>::infinity();
+  int j = 0;
+  for (long free = limit - count; 2 * free <= limit; free *= 2) ++j;
+  double r = radius;
+  for (int i = 0; i < j / 2; ++i) r *= 2.0;
+  return (j % 2) != 0 ? r * 1.4142135623730951 : r;
+}
 
 /// What one add_batch did.
 struct BatchReport {
@@ -80,6 +123,8 @@ class OgpoeModel {
   static constexpr int kInducing = M;
   static constexpr int kMaxExperts = K;
   static constexpr int kMaxBatch = MaxBatch;
+  /// Rows of the reservoir that shared_hyper_from_reservoir fits theta on (exact GP: O(n^3)).
+  static constexpr int kReservoir = MaxBatch < 100 ? MaxBatch : 100;
   using Expert = SparseGpExpert<D, M, R>;
   using Config = OgpoeConfig<D, R>;
   using Input = Eigen::Matrix<double, D, 1>;
@@ -165,6 +210,8 @@ class OgpoeModel {
   int experts() const noexcept { return dp_.count(); }
   const Expert& expert(int k) const noexcept { return experts_[k]; }
   Input cluster_mean(int k) const noexcept { return dp_.mean(k); }
+  /// Samples cluster k received (every assigned sample counts, learned or not).
+  std::int64_t cluster_samples(int k) const noexcept { return dp_.samples(k); }
   /// True once the shared-hyperparameter schedule has frozen theta (Config::
   /// shared_hyper_after_samples); then shared_hyperparameters() is every updated expert's theta.
   bool hyperparameters_frozen() const noexcept { return hyper_frozen_; }
@@ -179,8 +226,9 @@ class OgpoeModel {
   static constexpr std::uint32_t kMagic = 0x4550474fu;  // "OGPE"
   /// 2: shared-hyperparameter schedule state; 3: ExpertFitOptions::forgetting; 4: the portable
   /// wire format (model/wire.hpp: explicit fields, no padding, validated enums and flags, 64-bit
-  /// counters, only the used cluster means). Older blobs are rejected as CorruptData.
-  static constexpr std::uint32_t kVersion = 4;
+  /// counters, only the used cluster means); 5: lambda_lengthscales and capacity_policy. Older
+  /// blobs are rejected as CorruptData.
+  static constexpr std::uint32_t kVersion = 5;
 
   std::size_t serialized_size() const noexcept;
   /// Writes the model into buffer; returns the bytes written, 0 when capacity is too small.
@@ -200,6 +248,13 @@ class OgpoeModel {
     std::int64_t failed_updates = 0;
     std::int64_t batches = 0;
     std::int64_t samples = 0;
+    // The reservoir of shared_hyper_from_reservoir: rows offered, rows held, the generator's
+    // state, and the sample count of the next theta refit.
+    std::int64_t reservoir_seen = 0;
+    std::int64_t reservoir_fill = 0;
+    std::int64_t reservoir_rng = 0x2545F4914F6CDD1D;
+    std::int64_t next_refit = 0;
+    std::int64_t refits = 0;  ///< reservoir fits done
   };
   // The serialised fields, one list for every direction (wire::Writer, the validating dry run,
   // the loading pass): keeps writer and reader in step.
@@ -244,12 +299,15 @@ class OgpoeModel {
   Status initialise(int n, BatchReport& rep) noexcept;
   Status learn(int n, BatchReport& rep) noexcept;
   void freeze_shared_hyperparameters() noexcept;
+  void fit_shared_hyperparameters() noexcept;
+  void offer_to_reservoir(int n) noexcept;
   int nearest_among(const Input& x, int count, double& d2) const noexcept;
 
   Config cfg_;
   ExpertFitOptions fit_;
   ExpertFitOptions frozen_fit_;  ///< after the shared-hyperparameter warm-up
   GpHyperparameters<D> shared_hyper_;
+  Input metric_ = Input::Ones();  ///< 1 / l^2 of the shared theta (lambda_lengthscales)
   bool hyper_frozen_ = false;
   Input inv_scale_ = Input::Ones();
   DpMeans<D, K> dp_;
@@ -259,6 +317,10 @@ class OgpoeModel {
   Eigen::Matrix<double, D, MaxBatch> Xs_, Xb_;
   Eigen::Matrix<double, R, MaxBatch> Ys_, Yb_;
   int assign_[static_cast<std::size_t>(MaxBatch)] = {};
+  // Reservoir sample of the stream (scaled inputs, residual targets): shared_hyper_from_reservoir.
+  Eigen::Matrix<double, D, kReservoir> Xr_ = Eigen::Matrix<double, D, kReservoir>::Zero();
+  Eigen::Matrix<double, R, kReservoir> Yr_ = Eigen::Matrix<double, R, kReservoir>::Zero();
+  ExactHyperFit<D, R, kReservoir> hyper_fit_;
   Eigen::Matrix<double, D, M> initial_Z_ = Eigen::Matrix<double, D, M>::Zero();
   bool has_initial_Z_ = false;
   Counters counters_;
@@ -432,6 +494,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::initialise(int n, BatchReport& rep) noe
   dp_.absorb(k, Xs_.leftCols(n).rowwise().sum(), n);  // mu_1 = mean of the initial samples
   predictors_[0].load(e);
   counters_.samples += n;
+  offer_to_reservoir(n);
   rep.experts_updated = 1;
   rep.iterations = ur.iterations;
   rep.evaluations = ur.evaluations;
@@ -444,14 +507,28 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::learn(int n, BatchReport& rep) noexcept
   if (cfg_.shared_hyper_after_samples > 0 && !hyper_frozen_ &&
       counters_.samples >= cfg_.shared_hyper_after_samples)
     freeze_shared_hyperparameters();
+  else if (hyper_frozen_ && cfg_.shared_hyper_from_reservoir &&
+           counters_.samples >= counters_.next_refit)
+    fit_shared_hyperparameters();
   const ExpertFitOptions& options = hyper_frozen_ ? frozen_fit_ : fit_;
   const int existing = dp_.count();
   // 1. Partition (eq. 7): means are fixed during the batch; new clusters start at their sample.
+  const bool kernel_metric = hyper_frozen_ && cfg_.lambda_lengthscales > 0.0;
+  const double radius = kernel_metric ? cfg_.lambda_lengthscales : cfg_.lambda;
+  const int limit = cfg_.max_experts > 0 && cfg_.max_experts < K ? cfg_.max_experts : K;
+  const bool grow = cfg_.capacity_policy == CapacityPolicy::GrowRadius;
   for (int i = 0; i < n; ++i) {
     double d2 = 0.0;
-    int k = dp_.nearest(Xs_.col(i), d2);
-    if (dp_.opens_cluster(d2, cfg_.lambda, cfg_.rule)) {
-      const int limit = cfg_.max_experts > 0 && cfg_.max_experts < K ? cfg_.max_experts : K;
+    int k = kernel_metric ? dp_.nearest(Xs_.col(i), metric_, d2) : dp_.nearest(Xs_.col(i), d2);
+    const double r =
+        grow && dp_.count() < limit ? grown_radius(radius, dp_.count(), limit) : radius;
+    bool opens = dp_.opens_cluster(d2, r, cfg_.rule);
+    if (!opens && cfg_.novelty_variance > 0.0 && k < existing && 2 * dp_.count() < limit &&
+        predictors_[k].has_posterior) {
+      const GpPrediction<R> p = predictors_[k].predict(Xs_.col(i));
+      opens = p.latent_variance > cfg_.novelty_variance * p.prior_variance;
+    }
+    if (opens) {
       const int opened = dp_.count() < limit ? dp_.open(Xs_.col(i)) : -1;
       if (opened >= 0) {
         // Start from the nearest pre-existing expert's posterior (Section III-A).
@@ -500,6 +577,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::learn(int n, BatchReport& rep) noexcept
     dp_.absorb(k, sum, m);
   }
   counters_.samples += n;
+  offer_to_reservoir(n);
   // The model changed either way (partition, counters, the experts that did learn): the caller
   // must publish it, so a failure of some experts is not reported as "nothing changed".
   return first_failure == Status::Ok ? Status::Ok : Status::PartialUpdate;
@@ -517,7 +595,76 @@ void OgpoeModel<D, M, R, K, MaxBatch>::freeze_shared_hyperparameters() noexcept 
   frozen_fit_ = fit_;
   frozen_fit_.freeze_hyperparameters = true;
   frozen_fit_.max_iterations = cfg_.frozen_max_iterations;
+  metric_ = (-2.0 * shared_hyper_.kernel.log_ell.array()).exp().matrix();
   hyper_frozen_ = true;
+  if (cfg_.shared_hyper_from_reservoir) fit_shared_hyperparameters();
+}
+
+// Theta from the reservoir (eq. C2): a fresh expert's batch fit on the uniform sample of the
+// stream, started from the current shared theta. A failed fit keeps the current theta.
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
+  counters_.next_refit = 2 * counters_.samples;
+  if (cfg_.reservoir_refits >= 0 && ++counters_.refits > cfg_.reservoir_refits + 1) {
+    counters_.next_refit = std::numeric_limits<std::int64_t>::max();
+    return;
+  }
+  const int n = static_cast<int>(counters_.reservoir_fill);
+  if (n < 2) return;
+  // The cold start: sf2 the sample's variance, l = sqrt(D) (a typical distance between standardised
+  // inputs), sn2 = sf2 / 100; the user's bounds, not the l <= 2 lambda cap (this theta describes
+  // the whole map).
+  const Eigen::Matrix<double, R, 1> mu = Yr_.leftCols(n).rowwise().mean();
+  const double var = (Yr_.leftCols(n).colwise() - mu).squaredNorm() / (static_cast<double>(n) * R);
+  GpHyperparameters<D> theta;
+  const double sf2 =
+      std::fmin(std::fmax(var, cfg_.fit.signal_variance_lower), cfg_.fit.signal_variance_upper);
+  theta.kernel.log_sf2 = std::log(sf2);
+  theta.kernel.log_ell.setConstant(0.5 * std::log(static_cast<double>(D)));
+  theta.log_sn2 = std::log(std::fmin(std::fmax(0.01 * sf2, cfg_.fit.noise_variance_lower),
+                                     cfg_.fit.noise_variance_upper));
+  // Two starts, the better NLML wins: the cold one, and the current shared theta (a cold start
+  // can end on the plateau where every lengthscale is far below the sample spacing and the
+  // gradient vanishes; the warm one alone drifts, see above).
+  const int evals = cfg_.reservoir_fit_evaluations;
+  const bool cold_ok =
+      hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, theta, evals) == Status::Ok;
+  const double cold = cold_ok ? hyper_fit_.value() : std::numeric_limits<double>::infinity();
+  GpHyperparameters<D> warm = shared_hyper_;
+  const bool warm_ok =
+      hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, warm, evals) == Status::Ok;
+  if (warm_ok && hyper_fit_.value() < cold) theta = warm;
+  if (!cold_ok && !warm_ok) {
+    ++counters_.failed_updates;
+    return;
+  }
+  shared_hyper_ = theta;
+  metric_ = (-2.0 * shared_hyper_.kernel.log_ell.array()).exp().matrix();
+}
+
+// Algorithm R (Vitter 1985) over the scaled batch: after it, the reservoir is a uniform sample
+// without replacement of every row offered. splitmix64 draws the slots (deterministic, so a
+// resumed model continues exactly).
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::offer_to_reservoir(int n) noexcept {
+  if (!cfg_.shared_hyper_from_reservoir) return;
+  for (int i = 0; i < n; ++i) {
+    std::int64_t slot = counters_.reservoir_seen;
+    if (slot >= kReservoir) {
+      std::uint64_t z = static_cast<std::uint64_t>(counters_.reservoir_rng) + 0x9E3779B97F4A7C15ull;
+      counters_.reservoir_rng = static_cast<std::int64_t>(z);
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      z ^= z >> 31;
+      slot =
+          static_cast<std::int64_t>(z % static_cast<std::uint64_t>(counters_.reservoir_seen + 1));
+    }
+    ++counters_.reservoir_seen;
+    if (slot >= kReservoir) continue;
+    Xr_.col(static_cast<Eigen::Index>(slot)) = Xs_.col(i);
+    Yr_.col(static_cast<Eigen::Index>(slot)) = Ys_.col(i);
+    if (counters_.reservoir_fill < kReservoir) ++counters_.reservoir_fill;
+  }
 }
 
 template <int D, int M, int R, int K, int MaxBatch>

@@ -37,6 +37,24 @@ class DpMeans {
     return best;
   }
 
+  /// The same in a weighted metric: d^2 = sum_d w_d (x_d - mu_d)^2 (e.g. w = 1 / l^2: distances
+  /// in units of the kernel's lengthscales).
+  template <class DX>
+  int nearest(const Eigen::MatrixBase<DX>& x, const Point& w,
+              double& squared_distance) const noexcept {
+    int best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < count_; ++k) {
+      const double d = (means_.col(k) - x).cwiseAbs2().dot(w);
+      if (d < best_d) {
+        best_d = d;
+        best = k;
+      }
+    }
+    squared_distance = best_d;
+    return best;
+  }
+
   /// True when a sample at this squared distance from its nearest mean opens a new cluster.
   bool opens_cluster(double squared_distance, double lambda, DpMeansRule rule) const noexcept {
     return rule == DpMeansRule::Radius ? squared_distance > lambda * lambda

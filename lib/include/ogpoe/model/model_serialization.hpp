@@ -119,6 +119,8 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
   visit_hyper(v, cfg.initial_hyper);
   v.i64(cfg.shared_hyper_after_samples);
   v.i32(cfg.frozen_max_iterations);
+  v.f64(cfg.lambda_lengthscales);
+  v.enumeration(cfg.capacity_policy, static_cast<int>(CapacityPolicy::GrowRadius) + 1);
   v.flag(hyper_frozen);
   visit_fit(v, frozen);
   visit_hyper(v, shared);
@@ -127,6 +129,15 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
   v.i64(counters.failed_updates);
   v.i64(counters.batches);
   v.i64(counters.samples);
+  v.i64(counters.reservoir_seen);
+  v.i64(counters.reservoir_fill);
+  v.i64(counters.reservoir_rng, false);
+  v.i64(counters.next_refit);
+  v.flag(cfg.shared_hyper_from_reservoir);
+  v.i32(cfg.reservoir_fit_evaluations);
+  v.i32(cfg.reservoir_refits);
+  v.f64(cfg.novelty_variance);
+  v.i64(counters.refits);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -153,6 +164,8 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_clusters(V& v, int count) noexcept 
     v.i64(e.samples_seen);
     v.f64(e.last_free_energy);
   }
+  v.mat(Xr_);  // the reservoir: kReservoir rows always (unused rows are zero)
+  v.mat(Yr_);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -169,6 +182,12 @@ template <int D, int M, int R, int K, int MaxBatch>
 bool OgpoeModel<D, M, R, K, MaxBatch>::valid_config(const Config& c) noexcept {
   if (!(c.lambda > 0.0) || !std::isfinite(c.lambda)) return false;
   if (c.fusion_nearest < 0 || c.shared_hyper_after_samples < 0 || c.frozen_max_iterations < 0)
+    return false;
+  if (!(c.lambda_lengthscales >= 0.0) || !std::isfinite(c.lambda_lengthscales)) return false;
+  if (c.reservoir_fit_evaluations < 1 || c.reservoir_refits < -1) return false;
+  if (!(c.novelty_variance >= 0.0 && c.novelty_variance <= 1.0)) return false;
+  if (c.capacity_policy != CapacityPolicy::Nearest &&
+      c.capacity_policy != CapacityPolicy::GrowRadius)
     return false;
   if (!(c.fit.forgetting > 0.0 && c.fit.forgetting <= 1.0)) return false;
   for (int d = 0; d < D; ++d)
@@ -251,6 +270,8 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   if (!valid_config(cfg) || !valid_fit(cfg.fit) || !valid_fit(fit) ||
       (hyper_frozen && !valid_fit(frozen)))
     return Status::CorruptData;
+  if (counters.reservoir_fill > kReservoir || counters.reservoir_fill > counters.reservoir_seen)
+    return Status::CorruptData;
 
   // Load: the same fields again, now into the model (cannot fail: the bytes were just read).
   LoadVisitor load{wire::Reader{buffer, body, scalars_at, true}, true};
@@ -268,6 +289,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   }
   dp_.set_count(count);
   inv_scale_ = cfg_.input_scale.cwiseInverse();
+  metric_ = (-2.0 * shared_hyper_.kernel.log_ell.array()).exp().matrix();
   for (int k = 0; k < count; ++k) predictors_[k].load(experts_[k]);
   return Status::Ok;
 }
