@@ -12,30 +12,26 @@ import sys
 
 
 def load(paths):
+    """Rows of every file; each baseline row gets the torque of its file's streams ("joints")."""
     rows = []
     for p in paths:
         with open(p) as f:
-            for line in f:
-                line = line.strip()
-                if line.startswith("{"):
-                    rows.append(json.loads(line))
+            part = [json.loads(line) for line in f if line.strip().startswith("{")]
+        joints = next((r["joints"] for r in part if r.get("kind") == "stream"), [1])
+        for r in part:
+            if r.get("kind") == "baseline":
+                r["joints"] = joints
+        rows += part
     return rows
 
 
 def baselines(rows):
-    """Per set and torque (the stream rows that follow a baseline in its file carry the torque)."""
+    """Per set and torque."""
     out = {}
-    pending = []
     for r in rows:
-        if r.get("kind") == "data":
-            pending = []
-        elif r.get("kind") == "baseline":
-            pending.append(r)
-        elif r.get("kind") == "stream":
+        if r.get("kind") == "baseline":
             key = f"{r['set']} τ{','.join(map(str, r['joints']))}"
-            for b in pending:
-                out.setdefault(key, {})[b["name"]] = b["scores"]["nmse_held"][0]
-            pending = []
+            out.setdefault(key, {})[r["name"]] = r["scores"]["nmse_held"][0]
     return out
 
 
