@@ -69,6 +69,8 @@ const char* kUsage =
     "            res (shared theta refitted on a reservoir sample of the stream)\n"
     "            refitsN (at most N refits after the first) resevN (NLML evaluations per fit)\n"
     "            novV (novelty splits: latent variance > V x prior at the nearest expert)\n"
+    "            nnewN (batches of N after the first, 1-200; default 100)\n"
+    "            greedyz (L-BFGS-B moves theta only; Z from the greedy selection)\n"
     "  --near N1,N2  also score gPoE/rBCM over the N nearest experts   --theta  print theta\n";
 
 bool parse(int argc, char** argv, Args& a) {
@@ -146,8 +148,11 @@ std::string jsum(const Summary3& s) {
   return b;
 }
 std::string jscores(const Scores& s) {
+  std::string nlpd;
+  if (!s.nlpd_held.empty())
+    nlpd = ",\"nlpd_all\":" + jarr(s.nlpd_all) + ",\"nlpd_held\":" + jarr(s.nlpd_held);
   return "{\"rmse_all\":" + jarr(s.rmse_all) + ",\"nmse_all\":" + jarr(s.nmse_all) +
-         ",\"rmse_held\":" + jarr(s.rmse_held) + ",\"nmse_held\":" + jarr(s.nmse_held) + "}";
+         ",\"rmse_held\":" + jarr(s.rmse_held) + ",\"nmse_held\":" + jarr(s.nmse_held) + nlpd + "}";
 }
 
 struct Out {
@@ -159,8 +164,11 @@ struct Out {
 
 void print_row(const std::string& set, const std::string& name, const Scores& s,
                const char* extra) {
-  std::printf("%-12s %-28s nMSE %.5f (held-out %.5f)  RMSE %.4f (held-out %.4f)  %s\n", set.c_str(),
-              name.c_str(), s.nmse_all[0], s.nmse_held[0], s.rmse_all[0], s.rmse_held[0], extra);
+  char nlpd[48] = "";
+  if (!s.nlpd_held.empty()) std::snprintf(nlpd, sizeof nlpd, "  NLPD %.3f", s.nlpd_held[0]);
+  std::printf("%-12s %-28s nMSE %.5f (held-out %.5f)  RMSE %.4f (held-out %.4f)%s  %s\n",
+              set.c_str(), name.c_str(), s.nmse_all[0], s.nmse_held[0], s.rmse_all[0],
+              s.rmse_held[0], nlpd, extra);
   std::fflush(stdout);
 }
 
@@ -313,6 +321,11 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.max_iterations = static_cast<int>(num(t, 2));
     } else if (t.rfind("prior", 0) == 0) {
       o.log_prior_std = num(t, 5);
+    } else if (t == "greedyz") {
+      o.optimize_inducing = false;
+    } else if (t.rfind("nnew", 0) == 0) {  // N_new: batch size after the first batch
+      o.batch = static_cast<int>(num(t, 4));
+      if (o.batch < 1 || o.batch > kMaxBatch) return false;
     } else if (t == "res") {
       o.reservoir = true;
     } else if (t.rfind("nov", 0) == 0) {

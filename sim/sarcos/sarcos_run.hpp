@@ -79,15 +79,18 @@ struct StreamOptions {
   int reservoir_refits = -1;         ///< OgpoeConfig::reservoir_refits
   int reservoir_evals = 40;          ///< OgpoeConfig::reservoir_fit_evaluations
   double novelty = 0.0;              ///< OgpoeConfig::novelty_variance
+  bool optimize_inducing = true;     ///< ExpertFitOptions::optimize_inducing
 };
 
 struct Scores {
   std::vector<double> rmse_all, nmse_all, rmse_held, nmse_held;
+  /// Negative log predictive density per test row (nats, data units; empty without variances).
+  std::vector<double> nlpd_all, nlpd_held;
 };
 
 /// Scores predictions P (R x n_test, data units) against the test targets of `joints`.
-inline Scores score(const DataSet& ds, const std::vector<int>& joints,
-                    const std::vector<double>& P) {
+inline Scores score(const DataSet& ds, const std::vector<int>& joints, const std::vector<double>& P,
+                    const std::vector<double>* V = nullptr) {
   const auto R = joints.size();
   Scores s;
   for (std::size_t r = 0; r < R; ++r) {
@@ -113,6 +116,19 @@ inline Scores score(const DataSet& ds, const std::vector<int>& joints,
         sh += e * e;
         vh += (y - mh) * (y - mh);
       }
+    }
+    if (V != nullptr) {
+      // N(y; mu, v) with v the predictive variance (latent + noise) of output r.
+      double la = 0.0, lh = 0.0;
+      for (int i = 0; i < ds.test.n; ++i) {
+        const auto k = static_cast<std::size_t>(i) * R + r;
+        const double v = (*V)[k], e = P[k] - ds.test.row(i)[c];
+        const double l = 0.5 * (std::log(2.0 * M_PI * v) + e * e / v);
+        la += l;
+        if (ds.held_out[static_cast<std::size_t>(i)]) lh += l;
+      }
+      s.nlpd_all.push_back(la / ds.test.n);
+      s.nlpd_held.push_back(nh ? lh / nh : 0.0);
     }
     s.rmse_all.push_back(std::sqrt(sa / ds.test.n));
     s.nmse_all.push_back(sa / va);
@@ -202,6 +218,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.reservoir_refits = o.reservoir_refits;
   cfg.reservoir_fit_evaluations = o.reservoir_evals;
   cfg.novelty_variance = o.novelty;
+  cfg.fit.optimize_inducing = o.optimize_inducing;
   if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;
   if (model->configure(cfg) != ogpoe::Status::Ok) {
     std::fprintf(stderr, "sarcos: variant '%s': the model rejected its configuration\n",
@@ -209,11 +226,13 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     std::abort();
   }
 
-  auto predict_data = [&](const double* x, ogpoe::FusionRule rule, double* out) {
+  auto predict_data = [&](const double* x, ogpoe::FusionRule rule, double* out,
+                          double* var = nullptr) {
     const auto p = model->predict(x, rule);
     for (int r = 0; r < R; ++r) {
       const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
       out[r] = p.mean(r) * sd[c] + mean[c];
+      if (var != nullptr) var[r] = p.variance() * sd[c] * sd[c];
     }
   };
 
@@ -278,13 +297,14 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     for (auto f : {ogpoe::FusionRule::NLE, ogpoe::FusionRule::PoE, ogpoe::FusionRule::BCM,
                    ogpoe::FusionRule::RBCM, ogpoe::FusionRule::MoE})
       rules.push_back(f);
-  std::vector<double> P(static_cast<std::size_t>(ds.test.n) * R), pus;
+  std::vector<double> P(static_cast<std::size_t>(ds.test.n) * R), V(P.size()), pus;
   for (auto rule : rules) {
     for (int i = 0; i < ds.test.n; ++i) {
       double x[kInputs];
       for (int d = 0; d < kInputs; ++d) x[d] = ds.test.row(i)[d];
       const auto s = clock::now();
-      predict_data(x, rule, &P[static_cast<std::size_t>(i) * R]);
+      predict_data(x, rule, &P[static_cast<std::size_t>(i) * R],
+                   &V[static_cast<std::size_t>(i) * R]);
       if (rule == ogpoe::FusionRule::GPoE)
         pus.push_back(std::chrono::duration<double, std::micro>(clock::now() - s).count());
     }
@@ -292,7 +312,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     std::string fname = ogpoe::to_string(rule);
     if (o.fusion_nearest > 0 && rule != ogpoe::FusionRule::NLE)
       fname += "@" + std::to_string(o.fusion_nearest);
-    res.fusion_scores.emplace_back(fname, score(ds, o.joints, P));
+    res.fusion_scores.emplace_back(fname, score(ds, o.joints, P, &V));
   }
   res.predict_us = summarize3(pus);
   for (int nn : o.nearest_scores) {

@@ -148,7 +148,7 @@ TEST(ModelSerialization, GoldenBlobFromX86LoadsBitIdentically) {
 // Offsets at D = 1: header 32, lambda 8, rule and fusion 1 + 1, offset and scale 8 + 8, then
 // the configured and the effective fit options (8 doubles, 3 flags, a double, 2 i32, 3 doubles).
 constexpr std::size_t kFitAt = 32 + 8 + 2 + 16;
-constexpr std::size_t kFitBytes = 8 * 8 + 3 + 8 + 2 * 4 + 3 * 8;
+constexpr std::size_t kFitBytes = 8 * 8 + 3 + 8 + 2 * 4 + 3 * 8 + 1;  // + optimize_inducing (v5)
 
 TEST(ModelSerialization, InvalidContentBehindAValidCrcIsRejectedAndChangesNothing) {
   const auto good = serialize(golden_model());

@@ -89,6 +89,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_fit(V& v, ExpertFitOptions& o) noex
   v.f64(o.factr);
   v.f64(o.pgtol);
   v.f64(o.forgetting);
+  v.flag(o.optimize_inducing);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>

@@ -112,7 +112,8 @@ Status ExpertTrainer<D, M, R, MaxN>::update(Expert& expert, const double* X, con
     jitter_ = jitter;
     options_ = &options;
     bool optimised = true;
-    if (!(options.freeze_hyperparameters && options.freeze_inducing)) {
+    if (!(options.freeze_hyperparameters &&
+          (options.freeze_inducing || !options.optimize_inducing))) {
       LbfgsbOptions lo;
       lo.max_iterations = options.max_iterations;
       lo.max_evaluations = options.max_evaluations;
@@ -204,7 +205,9 @@ void ExpertTrainer<D, M, R, MaxN>::set_bounds(const Expert& expert,
     lower_(D + 1) = std::log(o.noise_variance_lower);
     upper_(D + 1) = std::log(o.noise_variance_upper);
   }
-  if (o.freeze_inducing) {
+  // optimize_inducing false: Z stays at the greedy selection of this update (docs/math.md 6,
+  // "Optimising Z online"); freeze_inducing: at the expert's own Z.
+  if (o.freeze_inducing || !o.optimize_inducing) {
     lower_.template tail<D * M>() = x_.template tail<D * M>();
     upper_.template tail<D * M>() = x_.template tail<D * M>();
     return;

@@ -70,6 +70,10 @@ struct ExpertFitOptions {
   /// inputs, e.g. the stream tool's --inducing, on the first update).
   bool keep_initial_inducing = false;
   bool freeze_hyperparameters = false;
+  /// false: L-BFGS-B moves theta only; Z is the greedy selection of the update (old Z and the
+  /// batch). Optimising Z online leaves an overconfident posterior that compounds over updates
+  /// (docs/math.md 6): with batches of one sample the warm-up alone ruins real SARCOS (nMSE 0.88).
+  bool optimize_inducing = true;
   double jitter_relative = 1e-6;  ///< diagonal jitter on K_uu, relative to sf2
   int max_iterations = 30;        ///< L-BFGS-B iteration cap of one update (docs/math.md 6)
   int max_evaluations = 60;
