@@ -45,6 +45,7 @@ const char* stream_usage() {
          "                    [--shared-after W] [--frozen-iter I] [--fusion-nearest N]\n"
          "                    [--capacity-policy nearest|grow] [--lambda-lengthscales L]\n"
          "                    [--hyper-from-reservoir] [--novelty V] [--config paper|robust]\n"
+         "                    [--forgetting G] [--greedy-z]\n"
          "  --config robust: lambda 1.5 (standardised units) unless --lambda is given, theta\n"
          "  shared after 1000 samples, fusion over the 3 nearest experts, capacity policy grow,\n"
          "  novelty splits at 0.1 (docs/stream.md); paper (default): the flags as given.\n"
@@ -150,6 +151,14 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
       a.config = v;
       if (a.config != "paper" && a.config != "robust") {
         error = "--config takes paper or robust; got '" + a.config + "'";
+        return false;
+      }
+    } else if (k == "--greedy-z") {
+      a.greedy_z = true;
+    } else if (k == "--forgetting") {
+      if (!value(v)) return false;
+      if (!parse_double(v, a.forgetting) || !(a.forgetting > 0.0 && a.forgetting <= 1.0)) {
+        error = "--forgetting must be in (0, 1]";
         return false;
       }
     } else if (k == "--hyper-from-reservoir") {

@@ -32,6 +32,8 @@ struct StreamArgs {
   double lambda_lengthscales = 0.0;   ///< --lambda-lengthscales L: partition in shared-l units
   bool hyper_from_reservoir = false;  ///< --hyper-from-reservoir: shared theta from a reservoir
   double novelty = 0.0;               ///< --novelty V: novelty splits at V x prior variance
+  double forgetting = 1.0;            ///< --forgetting G in (0, 1]: per-sample forgetting
+  bool greedy_z = false;              ///< --greedy-z: L-BFGS-B moves theta only
   /// --config paper (default: the paper's algorithm, every flag as given) or robust (issue 14's
   /// configuration, docs/stream.md: lambda 1.5 unless given, --shared-after 1000,
   /// --fusion-nearest 3, --capacity-policy grow, --novelty 0.1 unless given).

@@ -82,6 +82,8 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   if (a.max_iter >= 0) cfg.fit.max_iterations = a.max_iter;
   if (a.max_evals > 0) cfg.fit.max_evaluations = a.max_evals;
   if (a.jitter >= 0.0) cfg.fit.jitter_relative = a.jitter;
+  cfg.fit.forgetting = a.forgetting;
+  cfg.fit.optimize_inducing = !a.greedy_z;
   cfg.shared_hyper_after_samples = a.shared_after;
   cfg.frozen_max_iterations = a.frozen_iter;
   if (a.grow_radius) cfg.capacity_policy = ogpoe::CapacityPolicy::GrowRadius;

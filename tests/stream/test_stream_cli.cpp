@@ -177,14 +177,14 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
   EXPECT_EQ(json_number(last, "samples"), 500) << last;
   r = run(base +
           " --lambda 0.5 --capacity-policy grow --novelty 0.2 --lambda-lengthscales 2 "
-          "--hyper-from-reservoir --shared-after 100");
+          "--hyper-from-reservoir --shared-after 100 --forgetting 0.999 --greedy-z");
   EXPECT_EQ(r.status, 0) << r.err_tail;
   r = run(base);  // the paper's configuration still needs --lambda
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err_tail.find("--lambda"), std::string::npos) << r.err_tail;
-  for (const char* bad :
-       {" --config fast", " --lambda 0.5 --capacity-policy merge", " --lambda 0.5 --novelty 1.5",
-        " --lambda 0.5 --lambda-lengthscales -1"}) {
+  for (const char* bad : {" --config fast", " --lambda 0.5 --capacity-policy merge",
+                          " --lambda 0.5 --novelty 1.5", " --lambda 0.5 --lambda-lengthscales -1",
+                          " --lambda 0.5 --forgetting 0", " --lambda 0.5 --forgetting 1.5"}) {
     r = run(base + bad);
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_FALSE(r.err_tail.empty()) << bad;
