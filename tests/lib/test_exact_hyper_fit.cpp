@@ -13,6 +13,20 @@ namespace {
 
 constexpr int kD = 3, kR = 2, kN = 40;
 using Fit = ogpoe::ExactHyperFit<kD, kR, kN>;
+// A solver larger than theta, as the model lends its expert trainer's: the extra coordinates are
+// held at 0.
+constexpr int kSolver = kD + 2 + 4;
+using Vec = Eigen::Matrix<double, kSolver, 1>;
+
+struct Solver {
+  ogpoe::Lbfgsb<kSolver> lbfgsb;
+  Vec x, lower, upper;
+  ogpoe::Status fit(Fit& f, const double* X, const double* Y, int n,
+                    const ogpoe::ExpertFitOptions& o, ogpoe::GpHyperparameters<kD>& theta,
+                    int evals = 60) {
+    return f.fit(X, Y, n, o, theta, lbfgsb, x, lower, upper, evals);
+  }
+};
 
 struct Data {
   Eigen::Matrix<double, kD, kN> X;
@@ -71,7 +85,8 @@ TEST(ExactHyperFit, NlmlMatchesDenseCholeskyAndGradientMatchesFiniteDifferences)
     // fit() sets the data; zero evaluations leaves theta where it is.
     ogpoe::GpHyperparameters<kD> theta;
     ogpoe::ExpertFitOptions o;
-    ASSERT_EQ(fit.fit(d.X.data(), d.Y.data(), n, o, theta, 1), ogpoe::Status::Ok);
+    static Solver solver;
+    ASSERT_EQ(solver.fit(fit, d.X.data(), d.Y.data(), n, o, theta, 1), ogpoe::Status::Ok);
     Eigen::Matrix<double, kD + 2, 1> g, gd;
     const double f = fit.nlml(x, g);
     EXPECT_NEAR(f, reference_nlml(d, n, x, o.jitter_relative), 1e-10 * (1.0 + std::fabs(f)))
@@ -109,7 +124,9 @@ TEST(ExactHyperFit, RecoversGeneratingHyperparameters) {
   ogpoe::ExpertFitOptions o;
   Eigen::Matrix<double, kD + 2, 1> x0, x1, grad;
   x0 << theta.kernel.log_sf2, theta.kernel.log_ell, theta.log_sn2;
-  ASSERT_EQ(fit.fit(d.X.data(), d.Y.data(), n, o, theta, 200), ogpoe::Status::Ok);
+  static Solver solver;
+  ASSERT_EQ(solver.fit(fit, d.X.data(), d.Y.data(), n, o, theta, 200), ogpoe::Status::Ok);
+  for (int i = kD + 2; i < kSolver; ++i) EXPECT_EQ(solver.x(i), 0.0) << "borrowed coordinate";
   x1 << theta.kernel.log_sf2, theta.kernel.log_ell, theta.log_sn2;
   EXPECT_LT(fit.nlml(x1, grad), fit.nlml(x0, grad));
   const double l0 = std::exp(theta.kernel.log_ell(0)), l1 = std::exp(theta.kernel.log_ell(1));
@@ -126,8 +143,10 @@ TEST(ExactHyperFit, BadArgumentsChangeNothing) {
   const Data d = make_data(1, 10);
   ogpoe::GpHyperparameters<kD> theta, before;
   ogpoe::ExpertFitOptions o;
-  EXPECT_EQ(fit.fit(d.X.data(), d.Y.data(), 1, o, theta), ogpoe::Status::InvalidArgument);
-  EXPECT_EQ(fit.fit(d.X.data(), d.Y.data(), kN + 1, o, theta), ogpoe::Status::InvalidArgument);
+  static Solver solver;
+  EXPECT_EQ(solver.fit(fit, d.X.data(), d.Y.data(), 1, o, theta), ogpoe::Status::InvalidArgument);
+  EXPECT_EQ(solver.fit(fit, d.X.data(), d.Y.data(), kN + 1, o, theta),
+            ogpoe::Status::InvalidArgument);
   EXPECT_EQ(theta.log_sn2, before.log_sn2);
 }
 

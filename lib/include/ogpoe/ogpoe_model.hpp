@@ -627,12 +627,13 @@ void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
   // can end on the plateau where every lengthscale is far below the sample spacing and the
   // gradient vanishes; the warm one alone drifts, see above).
   const int evals = cfg_.reservoir_fit_evaluations;
-  const bool cold_ok =
-      hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, theta, evals) == Status::Ok;
+  const auto loan = trainer_.lend_solver();
+  const bool cold_ok = hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, theta, loan.solver,
+                                      loan.x, loan.lower, loan.upper, evals) == Status::Ok;
   const double cold = cold_ok ? hyper_fit_.value() : std::numeric_limits<double>::infinity();
   GpHyperparameters<D> warm = shared_hyper_;
-  const bool warm_ok =
-      hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, warm, evals) == Status::Ok;
+  const bool warm_ok = hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, warm, loan.solver,
+                                      loan.x, loan.lower, loan.upper, evals) == Status::Ok;
   if (warm_ok && hyper_fit_.value() < cold) theta = warm;
   if (!cold_ok && !warm_ok) {
     ++counters_.failed_updates;

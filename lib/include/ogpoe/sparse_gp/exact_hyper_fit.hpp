@@ -28,16 +28,28 @@ class ExactHyperFit {
   /// kernel) from `theta` (updated in place on success), within the bounds of `o`
   /// (infinite bounds are clamped to e^{+-20}). Returns InvalidArgument for n outside [2, N],
   /// OptimizerFailed when no finite NLML was found; theta is then unchanged.
+  /// The solver and its vectors are borrowed: any L-BFGS-B with NOpt >= D + 2 variables, the
+  /// coordinates beyond theta held at 0. The model lends its expert trainer's, so that no second
+  /// solver size is compiled or stored (docs/CONTRIBUTING.md, "Build time").
+  template <int NOpt>
   Status fit(const double* X, const double* Y, int n, const ExpertFitOptions& o,
-             GpHyperparameters<D>& theta, int max_evaluations = 60) noexcept {
+             GpHyperparameters<D>& theta, Lbfgsb<NOpt>& solver, Eigen::Matrix<double, NOpt, 1>& x,
+             Eigen::Matrix<double, NOpt, 1>& lower, Eigen::Matrix<double, NOpt, 1>& upper,
+             int max_evaluations = 60) noexcept {
+    static_assert(NOpt >= kHyper, "the solver needs room for theta");
+    using Big = Eigen::Matrix<double, NOpt, 1>;
     if (n < 2 || n > N) return Status::InvalidArgument;
     X_ = X;
     Y_ = Y;
     n_ = n;
     jitter_ = o.jitter_relative;
-    Vec x, lower, upper;
-    pack(theta, x);
     auto lg = [](double v) { return std::log(std::fmin(std::fmax(v, 2e-9), 4.8e8)); };
+    x.setZero();
+    lower.setZero();
+    upper.setZero();
+    Vec start;
+    pack(theta, start);
+    x.template head<kHyper>() = start;
     lower(0) = lg(o.signal_variance_lower);
     upper(0) = lg(o.signal_variance_upper);
     lower.template segment<D>(1).setConstant(lg(o.lengthscale_lower));
@@ -47,18 +59,23 @@ class ExactHyperFit {
     LbfgsbOptions lo;
     lo.max_evaluations = max_evaluations;
     lo.max_iterations = max_evaluations;
-    Objective objective{this};
-    const LbfgsbResult res = optimizer_.minimize(objective, x, lower, upper, lo);
+    auto objective = [this](const Big& xb, Big& gb) noexcept {
+      Vec gh;
+      const double f = nlml(xb.template head<kHyper>(), gh);
+      gb.setZero();
+      gb.template head<kHyper>() = gh;
+      return f;
+    };
+    const LbfgsbResult res = solver.minimize(objective, x, lower, upper, lo);
     if (!std::isfinite(res.f) || res.status == LbfgsbStatus::NonFinite ||
         res.status == LbfgsbStatus::InvalidBounds)
       return Status::OptimizerFailed;
-    GpHyperparameters<D> out;
-    unpack(x, out);
+    const Vec best = x.template head<kHyper>();
     Vec g;
-    const double f = nlml(x, g);
+    const double f = nlml(best, g);
     if (!std::isfinite(f)) return Status::OptimizerFailed;
+    unpack(best, theta);
     value_ = f;
-    theta = out;
     evaluations_ = res.evaluations;
     return Status::Ok;
   }
@@ -72,10 +89,6 @@ class ExactHyperFit {
   double value() const noexcept { return value_; }
 
  private:
-  struct Objective {
-    ExactHyperFit* self;
-    double operator()(const Vec& x, Vec& g) noexcept { return self->nlml(x, g); }
-  };
   static void pack(const GpHyperparameters<D>& t, Vec& x) noexcept {
     x(0) = t.kernel.log_sf2;
     x.template segment<D>(1) = t.kernel.log_ell;
@@ -96,7 +109,6 @@ class ExactHyperFit {
   int evaluations_ = 0;
   double value_ = 0.0;
   double jitter_ = 1e-6;
-  Lbfgsb<kHyper> optimizer_;
   double Kf_[static_cast<std::size_t>(N) * N];  ///< signal part sf2 exp(-r^2/2)
   double L_[static_cast<std::size_t>(N) * N];   ///< Cholesky factor, then W (eq. H2)
   double alpha_[static_cast<std::size_t>(N) * R];
