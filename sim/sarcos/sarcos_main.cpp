@@ -267,13 +267,8 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
     o.shared_hyper_after = 1000;
     o.fusion_nearest = 3;
   } else if (v == "robust") {
-    // Issue 14's configuration (docs/results/robots.md): shared plus lambda 1.5, the grow-radius
-    // capacity policy and novelty splits at 0.1; the same as ogpoe-stream --config robust.
-    o.lambda = 1.5;
-    o.shared_hyper_after = 1000;
-    o.fusion_nearest = 3;
-    o.grow_radius = true;
-    o.novelty = 0.1;
+    o = robust_options();  // issue 14 (docs/results/robots.md)
+    o.name = spec;
   } else if (v == "noellcap") {
     o.ell_bound_from_lambda = false;
   } else if (v == "prior") {

@@ -82,6 +82,20 @@ struct StreamOptions {
   bool optimize_inducing = true;     ///< ExpertFitOptions::optimize_inducing
 };
 
+/// Issue 14's `robust` configuration (docs/results/robots.md): the shared variant with lambda
+/// 1.5, the grow-radius capacity policy and novelty splits at 0.1. ogpoe-stream --config robust
+/// (sim/stream/stream_io.cpp) sets the same values.
+inline StreamOptions robust_options(double lambda = 1.5) {
+  StreamOptions o;
+  o.name = "robust";
+  o.lambda = lambda;
+  o.shared_hyper_after = 1000;
+  o.fusion_nearest = 3;
+  o.grow_radius = true;
+  o.novelty = 0.1;
+  return o;
+}
+
 struct Scores {
   std::vector<double> rmse_all, nmse_all, rmse_held, nmse_held;
   /// Negative log predictive density per test row (nats, data units; empty without variances).

@@ -223,7 +223,7 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
     error = "--train and --test are required";
     return false;
   }
-  if (a.config == "robust") {
+  if (a.config == "robust") {  // the values of sarcos::robust_options (sim/sarcos/sarcos_run.hpp)
     if (!(a.lambda > 0.0)) a.lambda = 1.5;
     if (a.shared_after == 0) a.shared_after = 1000;
     if (a.fusion_nearest == 0) a.fusion_nearest = 3;

@@ -30,13 +30,7 @@ std::string data_dir() {
 }
 
 sarcos::StreamOptions robust(double lambda) {
-  sarcos::StreamOptions o;  // ogpoe-sarcos --variants robust (+lamX)
-  o.name = "robust";
-  o.lambda = lambda;
-  o.shared_hyper_after = 1000;
-  o.fusion_nearest = 3;
-  o.grow_radius = true;
-  o.novelty = 0.1;
+  sarcos::StreamOptions o = sarcos::robust_options(lambda);  // ogpoe-sarcos --variants robust
   o.prequential = true;
   o.all_fusions = false;
   return o;

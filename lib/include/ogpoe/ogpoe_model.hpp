@@ -226,7 +226,8 @@ class OgpoeModel {
   static constexpr std::uint32_t kMagic = 0x4550474fu;  // "OGPE"
   /// 2: shared-hyperparameter schedule state; 3: ExpertFitOptions::forgetting; 4: the portable
   /// wire format (model/wire.hpp: explicit fields, no padding, validated enums and flags, 64-bit
-  /// counters, only the used cluster means); 5: lambda_lengthscales and capacity_policy. Older
+  /// counters, only the used cluster means); 5: issue 14's options (lambda_lengthscales,
+  /// capacity_policy, the reservoir and its state, novelty_variance, optimize_inducing). Older
   /// blobs are rejected as CorruptData.
   static constexpr std::uint32_t kVersion = 5;
 
@@ -302,6 +303,9 @@ class OgpoeModel {
   void fit_shared_hyperparameters() noexcept;
   void offer_to_reservoir(int n) noexcept;
   int nearest_among(const Input& x, int count, double& d2) const noexcept;
+  static Input inverse_squared_lengthscales(const GpHyperparameters<D>& h) noexcept {
+    return (-2.0 * h.kernel.log_ell.array()).exp().matrix();
+  }
 
   Config cfg_;
   ExpertFitOptions fit_;
@@ -595,13 +599,13 @@ void OgpoeModel<D, M, R, K, MaxBatch>::freeze_shared_hyperparameters() noexcept 
   frozen_fit_ = fit_;
   frozen_fit_.freeze_hyperparameters = true;
   frozen_fit_.max_iterations = cfg_.frozen_max_iterations;
-  metric_ = (-2.0 * shared_hyper_.kernel.log_ell.array()).exp().matrix();
+  metric_ = inverse_squared_lengthscales(shared_hyper_);
   hyper_frozen_ = true;
   if (cfg_.shared_hyper_from_reservoir) fit_shared_hyperparameters();
 }
 
-// Theta from the reservoir (eq. C2): a fresh expert's batch fit on the uniform sample of the
-// stream, started from the current shared theta. A failed fit keeps the current theta.
+// Theta from the reservoir (docs/math.md 7, eqs. H1-H3): the exact GP's marginal likelihood on
+// the uniform sample of the stream, from two starts. A failed fit keeps the current theta.
 template <int D, int M, int R, int K, int MaxBatch>
 void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
   counters_.next_refit = 2 * counters_.samples;
@@ -625,7 +629,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
                                      cfg_.fit.noise_variance_upper));
   // Two starts, the better NLML wins: the cold one, and the current shared theta (a cold start
   // can end on the plateau where every lengthscale is far below the sample spacing and the
-  // gradient vanishes; the warm one alone drifts, see above).
+  // gradient vanishes; a warm start alone walks the ARD lengthscales off to their bounds).
   const int evals = cfg_.reservoir_fit_evaluations;
   const auto loan = trainer_.lend_solver();
   const bool cold_ok = hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, theta, loan.solver,
@@ -640,7 +644,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
     return;
   }
   shared_hyper_ = theta;
-  metric_ = (-2.0 * shared_hyper_.kernel.log_ell.array()).exp().matrix();
+  metric_ = inverse_squared_lengthscales(shared_hyper_);
 }
 
 // Algorithm R (Vitter 1985) over the scaled batch: after it, the reservoir is a uniform sample

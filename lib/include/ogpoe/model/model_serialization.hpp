@@ -290,7 +290,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   }
   dp_.set_count(count);
   inv_scale_ = cfg_.input_scale.cwiseInverse();
-  metric_ = (-2.0 * shared_hyper_.kernel.log_ell.array()).exp().matrix();
+  metric_ = inverse_squared_lengthscales(shared_hyper_);
   for (int k = 0; k < count; ++k) predictors_[k].load(experts_[k]);
   return Status::Ok;
 }

@@ -110,7 +110,7 @@ class ExactHyperFit {
   double value_ = 0.0;
   double jitter_ = 1e-6;
   double Kf_[static_cast<std::size_t>(N) * N];  ///< signal part sf2 exp(-r^2/2)
-  double L_[static_cast<std::size_t>(N) * N];   ///< Cholesky factor, then W (eq. H2)
+  double L_[static_cast<std::size_t>(N) * N];   ///< Cholesky factor L, then L^-1 in place
   double alpha_[static_cast<std::size_t>(N) * R];
   double inv_ell2_[static_cast<std::size_t>(D)];
 };
