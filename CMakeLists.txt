@@ -16,6 +16,11 @@ option(OGPOE_SANITIZE "Sanitizers for every target: address,undefined | thread |
 set(OGPOE_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread | empty")
 # Folder names (hal, runtime, sim/<part>, tests/<layer>) to leave out, e.g. "runtime;hil".
 set(OGPOE_EXCLUDE_COMPONENTS "" CACHE STRING "Component folders to skip")
+# The research M sweep (docs/results/sarcos.md Fig. 3, robots.md's lambda x M table) needs the
+# SARCOS shape at M = 20, 30, 40, 60 and 70: five more model shapes in lib/, ogpoe-stream and
+# ogpoe-sarcos, about a fifth of a clean build (docs/CONTRIBUTING.md, "Build time"). Off by
+# default; scripts/sarcos.sh and the robots scripts switch it on in their own build folders.
+option(OGPOE_M_SWEEP_SHAPES "Also build the D = 21 shapes at M = 20..70 (the M sweep)" OFF)
 
 include(OgpoeWarnings)
 include(OgpoeSanitizers)

@@ -16,9 +16,14 @@ target_compile_features(ogpoe_lib INTERFACE cxx_std_17)
 # Each entry is a trainer shape DxMxRxMaxBatch and, after the colon, the expert capacities K of
 # the models built on it. One translation unit per trainer shape keeps the build parallel and
 # every compile small. The defaults are what the tools, runtime, tests and benchmarks use.
-set(OGPOE_LIB_SHAPES
-  "21x50x1x200:512,16;21x20x1x200:512;21x30x1x200:512;21x40x1x200:512;21x60x1x200:512;21x70x1x200:512;21x50x7x200:512;6x25x3x200:512,64,16;1x10x1x200:512,32;2x20x1x200:512;3x20x1x200:512"
-  CACHE STRING "Precompiled shapes: DxMxRxMaxBatch:K,K;...")
+# OGPOE_M_SWEEP_SHAPES adds the M sweep's SARCOS shapes to the default list.
+set(ogpoe_default_shapes
+  "21x50x1x200:512,16;21x50x7x200:512;6x25x3x200:512,64,16;1x10x1x200:512,32;2x20x1x200:512;3x20x1x200:512")
+if(OGPOE_M_SWEEP_SHAPES)
+  string(APPEND ogpoe_default_shapes
+    ";21x20x1x200:512;21x30x1x200:512;21x40x1x200:512;21x60x1x200:512;21x70x1x200:512")
+endif()
+set(OGPOE_LIB_SHAPES "${ogpoe_default_shapes}" CACHE STRING "Precompiled shapes: DxMxRxMaxBatch:K,K;...")
 
 set(shape_headers "")
 set(shape_names "")

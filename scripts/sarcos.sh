@@ -13,7 +13,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${OGPOE_SARCOS_BUILD:-$root/build/sarcos}
 data=${OGPOE_DATA_DIR:-/work/shared/data}
 if [ "${1:-}" = "--data-dir" ]; then data=$2; shift 2; fi
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release \
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DOGPOE_M_SWEEP_SHAPES=ON \
   -DOGPOE_EXCLUDE_COMPONENTS="hal;runtime;ctr;devices;experiments;hil;fuzz;wcet;stream" >/dev/null
 cmake --build "$build" --target ogpoe-sarcos -j2
 mkdir -p "$build/results"

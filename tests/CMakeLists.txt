@@ -6,6 +6,18 @@ add_library(ogpoe_test_support OBJECT support/alloc_counter.cpp)
 target_include_directories(ogpoe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 ogpoe_apply_warnings(ogpoe_test_support)
 
+# The headers every test parses (GoogleTest and Eigen: about 2 s of each test's compile) are parsed once, into one precompiled header that
+# every test program reuses (docs/CONTRIBUTING.md, "Build time"). Its flags are the tests' own
+# (same definitions, warnings and libraries), so GCC accepts it everywhere; -Winvalid-pch under
+# -Werror turns a mismatch into an error instead of a silent re-parse. The aarch64 preset builds
+# without it (CMAKE_DISABLE_PRECOMPILE_HEADERS), which keeps every test's own includes complete.
+add_library(ogpoe_test_pch OBJECT support/pch_anchor.cpp)
+target_link_libraries(ogpoe_test_pch PRIVATE ogpoe::lib ogpoe::shapes GTest::gtest Threads::Threads)
+target_compile_definitions(ogpoe_test_pch PRIVATE EIGEN_RUNTIME_NO_MALLOC
+  OGPOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ogpoe_apply_warnings(ogpoe_test_pch)
+target_precompile_headers(ogpoe_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense>)
+
 # ogpoe_add_gtest(<name> SOURCES <files> [LIBS <targets>] [LABELS <labels>] [TIMEOUT <s>])
 function(ogpoe_add_gtest name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -14,6 +26,7 @@ function(ogpoe_add_gtest name)
   target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC
     OGPOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ogpoe_apply_warnings(${name})
+  target_precompile_headers(${name} REUSE_FROM ogpoe_test_pch)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()

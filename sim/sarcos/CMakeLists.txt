@@ -3,7 +3,8 @@ find_package(ZLIB REQUIRED)
 
 # The M sweep (Fig. 3) needs one model shape per M; lib/ precompiles them (OGPOE_LIB_SHAPES), so
 # each shape file here only instantiates the benchmark's runner.
-option(OGPOE_SARCOS_SWEEP_SHAPES "ogpoe-sarcos: build M = 20..70 for the Fig. 3 M sweep" ON)
+option(OGPOE_SARCOS_SWEEP_SHAPES "ogpoe-sarcos: build M = 20..70 for the Fig. 3 M sweep"
+       ${OGPOE_M_SWEEP_SHAPES})
 set(sarcos_shapes shape_m50_r1.cpp shape_m50_r7.cpp)
 if(OGPOE_SARCOS_SWEEP_SHAPES)
   list(APPEND sarcos_shapes shape_m20_r1.cpp shape_m30_r1.cpp shape_m40_r1.cpp shape_m60_r1.cpp

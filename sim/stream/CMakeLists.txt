@@ -1,7 +1,10 @@
 # ogpoe-stream: learns online from a CSV stream and evaluates on a test CSV (stable interface,
 # docs/stream.md). Shapes are compile-time: one translation unit per DxMxR in OGPOE_STREAM_SHAPES.
-set(OGPOE_STREAM_SHAPES "1x10x1;21x20x1;21x30x1;21x40x1;21x50x1;21x60x1;21x70x1;6x25x3;2x20x1;3x20x1"
-    CACHE STRING "ogpoe-stream shapes, DxMxR;DxMxR;...")
+set(ogpoe_default_stream_shapes "1x10x1;21x50x1;6x25x3;2x20x1;3x20x1")
+if(OGPOE_M_SWEEP_SHAPES)
+  string(APPEND ogpoe_default_stream_shapes ";21x20x1;21x30x1;21x40x1;21x60x1;21x70x1")
+endif()
+set(OGPOE_STREAM_SHAPES "${ogpoe_default_stream_shapes}" CACHE STRING "ogpoe-stream shapes, DxMxR;DxMxR;...")
 
 set(shape_sources "")
 set(shape_decls "")
