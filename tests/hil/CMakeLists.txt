@@ -50,4 +50,9 @@ if(TARGET ogpoe-robot AND TARGET ogpoe-ctr-experiments)
   set_tests_properties(hil_qemu_robot PROPERTIES LABELS hil TIMEOUT 1200 SKIP_RETURN_CODE 77
                        RESOURCE_LOCK qemu_guest)
   set_tests_properties(hil_qemu_vcan PROPERTIES RESOURCE_LOCK qemu_guest)
+  # The guest's 1 kHz loop needs the host's cores: run beside the other tests (ctest -j2 starts it
+  # first once it has timing data, or given a high COST) it missed the drives' heartbeat (wake
+  # latency p99 9.9 ms, "fault heartbeat timeout", 7 of 30 steps failed; measured 2026-12-21).
+  # Alone it passes; RUN_SERIAL keeps it alone whatever order ctest picks.
+  set_tests_properties(hil_qemu_robot hil_qemu_vcan PROPERTIES RUN_SERIAL TRUE)
 endif()
