@@ -91,8 +91,10 @@ fam=()
 "$py" "$root/scripts/diffcheck_table.py" jobs "$out/data" "$out/res" "$ogpoe" "$ref" \
   --configs "$configs" "${fam[@]}" > "$out/jobs.tsv"
 [ $reuse = 1 ] || find "$out/res" -name '*.json' -delete
-echo "diffcheck.sh: $(wc -l < "$out/jobs.tsv") runs, $njobs at a time (the reference is slow:" \
-     "seconds per 1-D stream, minutes per SARCOS stream)" >&2
+# Runs still to do: the listed jobs without a result (with --reuse, most may be done).
+todo=$(cut -f2 "$out/jobs.tsv" | while read -r r; do [ -s "$r" ] || echo "$r"; done | wc -l)
+echo "diffcheck.sh: $todo of $(wc -l < "$out/jobs.tsv") runs to do, $njobs at a time (the" \
+     "reference is slow: seconds per 1-D stream, minutes per SARCOS stream)" >&2
 run_job() {
   local tool=$1 res=$2 cmd=$3
   [ -s "$res" ] && return 0
