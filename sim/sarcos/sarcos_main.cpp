@@ -375,11 +375,11 @@ void report_stream(Out& out, const std::string& set, const StreamResult& r, cons
   char extra[256];
   std::snprintf(
       extra, sizeof extra,
-      "K %d hits %ld  train %.1f s (CPU %.1f s)  update ms %.1f/%.1f/%.1f  predict us %.1f  "
-      "preq nMSE %.4f",
+      "K %d hits %ld  train %.1f s (CPU %.1f s)  update ms %.1f/%.1f/%.1f (CPU %.2f/%.1f/%.1f)  "
+      "predict us %.1f  preq nMSE %.4f",
       r.K, r.capacity_hits, r.train_seconds, r.train_cpu_seconds, r.update_ms.median,
-      r.update_ms.p99, r.update_ms.max, r.predict_us.median,
-      r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0]);
+      r.update_ms.p99, r.update_ms.max, r.update_cpu_ms.median, r.update_cpu_ms.p99,
+      r.update_cpu_ms.max, r.predict_us.median, r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0]);
   std::string joints;
   for (int j : r.opt.joints) joints += (joints.empty() ? "" : ",") + std::to_string(j + 1);
   for (const auto& [fusion, s] : r.fusion_scores) {
@@ -407,7 +407,8 @@ void report_stream(Out& out, const std::string& set, const StreamResult& r, cons
                 set.c_str(), kind, r.opt.name.c_str(), r.M, r.opt.lambda, joints.c_str(), r.K,
                 r.capacity_hits, r.failed_updates, r.train_seconds, r.train_cpu_seconds,
                 r.model_bytes);
-  out.line(std::string(head) + "\"update_ms\":" + jsum(r.update_ms) +
+  out.line(std::string(head) + "\"update_ms\":" + jsum(r.update_ms) + ",\"update_cpu_ms\":" +
+           jsum(r.update_cpu_ms) + ",\"experts_updated\":" + jsum(r.experts_updated) +
            ",\"predict_us\":" + jsum(r.predict_us) + ",\"prequential_rmse\":" + jarr(r.preq_rmse) +
            ",\"prequential_nmse\":" + jarr(r.preq_nmse) + ",\"fusion\":{" + fs +
            "},\"k_trace\":" + jarr(kt) + "}");

@@ -4,6 +4,7 @@
 // model (fusion does not affect training).
 #pragma once
 
+#include <time.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -161,6 +162,10 @@ struct StreamResult {
   /// CPU time of the training (process CPU clock: robust to other processes sharing the cores).
   double train_cpu_seconds = 0;
   Summary3 update_ms, predict_us;
+  /// The same updates in thread CPU time (CLOCK_THREAD_CPUTIME_ID): immune to the process being
+  /// descheduled or paused, which the wall-clock figures are not.
+  Summary3 update_cpu_ms;
+  Summary3 experts_updated;  ///< experts updated per batch (what makes a batch expensive)
   std::size_t model_bytes = 0;
   std::vector<std::pair<std::string, Scores>> fusion_scores;  ///< first: the configured rule
   std::vector<double> preq_rmse, preq_nmse;  ///< over every training row after the first batch
@@ -250,7 +255,12 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     }
   };
 
-  std::vector<double> upd;
+  std::vector<double> upd, upd_cpu, nupd;
+  auto thread_ms = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+  };
   std::vector<double> pse(R, 0.0), psum(R, 0.0), psq(R, 0.0);
   long pn = 0;
   const auto t0 = clock::now();
@@ -278,15 +288,20 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     ogpoe::BatchReport rep;
     const auto s = clock::now();
     const std::clock_t c0 = std::clock();
+    const double tc0 = thread_ms();
     model->add_batch(&X[static_cast<std::size_t>(pos * kInputs)],
                      &Y[static_cast<std::size_t>(pos * R)], b, &rep);
     res.train_cpu_seconds += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     upd.push_back(std::chrono::duration<double, std::milli>(clock::now() - s).count());
+    upd_cpu.push_back(thread_ms() - tc0);
+    nupd.push_back(static_cast<double>(rep.experts_updated));
     res.k_trace.push_back(model->experts());
     pos += b;
   }
   res.train_seconds = std::chrono::duration<double>(clock::now() - t0).count() - preq_seconds;
   res.update_ms = summarize3(upd);
+  res.update_cpu_ms = summarize3(upd_cpu);
+  res.experts_updated = summarize3(nupd);
   res.K = model->experts();
   res.capacity_hits = model->capacity_hits();
   res.failed_updates = model->failed_updates();

@@ -386,4 +386,85 @@ TEST(ExpertTrainer, NoHeapAtSarcosShape) {
   EXPECT_EQ(allocations, 0u);
 }
 
+// With no L-BFGS-B iteration allowed (max_iterations = 0: the warm-up of `robust+res+it0`, and
+// frozen theta after it) the update is the closed form: greedy Z, one bound evaluation, q(u_b)
+// from B6-B8. It must equal what the optimiser returns when it may evaluate once but not step
+// (max_evaluations = 1), and it must not call the bound with its gradient (no evaluations).
+TEST(ExpertTrainer, ClosedFormUpdateEqualsTheOptimiserThatCannotStep) {
+  constexpr int D = 21, M = 50, N = 60;
+  static ogpoe::ExpertTrainer<D, M, 1, 200> trainer;
+  static ogpoe::SparseGpExpert<D, M, 1> closed, stepped;
+  static Eigen::Matrix<double, D, 3 * N> X;
+  static Eigen::Matrix<double, 1, 3 * N> Y;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (Eigen::Index i = 0; i < X.size(); ++i) X(i) = nd(rng);
+  for (int i = 0; i < 3 * N; ++i) Y(i) = std::sin(X(0, i)) + 0.5 * X(3, i) + 0.1 * nd(rng);
+  for (const bool frozen_theta : {false, true}) {
+    closed = ogpoe::SparseGpExpert<D, M, 1>{};
+    closed.hyper.kernel.log_ell.setConstant(std::log(2.5));
+    closed.hyper.log_sn2 = std::log(0.02);
+    stepped = closed;
+    ogpoe::ExpertFitOptions a;
+    a.max_iterations = 0;
+    a.freeze_hyperparameters = frozen_theta;
+    ogpoe::ExpertFitOptions b = a;
+    b.max_iterations = 30;
+    b.max_evaluations = 1;
+    for (int t = 0; t < 3; ++t) {  // the first update has no old posterior, the later ones do
+      ogpoe::ExpertUpdateReport ra, rb;
+      ASSERT_EQ(trainer.update(closed, X.col(t * N).data(), Y.col(t * N).data(), N, a, &ra),
+                ogpoe::Status::Ok);
+      ASSERT_EQ(trainer.update(stepped, X.col(t * N).data(), Y.col(t * N).data(), N, b, &rb),
+                ogpoe::Status::Ok);
+      EXPECT_EQ(ra.evaluations, 0);
+      EXPECT_EQ(rb.evaluations, 1);
+      EXPECT_EQ(closed.Z, stepped.Z);
+      EXPECT_EQ(closed.hyper.kernel.log_ell, stepped.hyper.kernel.log_ell);
+      EXPECT_EQ(closed.hyper.log_sn2, stepped.hyper.log_sn2);
+      const double tol = 1e-12;
+      EXPECT_LE((closed.P - stepped.P).cwiseAbs().maxCoeff(), tol * (1.0 + stepped.P.norm()));
+      EXPECT_LE((closed.H - stepped.H).cwiseAbs().maxCoeff(), tol * (1.0 + stepped.H.norm()));
+      EXPECT_LE((closed.alpha - stepped.alpha).cwiseAbs().maxCoeff(),
+                tol * (1.0 + stepped.alpha.norm()));
+      EXPECT_LE((closed.Cvar - stepped.Cvar).cwiseAbs().maxCoeff(),
+                tol * (1.0 + stepped.Cvar.norm()));
+      EXPECT_NEAR(closed.const_term, stepped.const_term,
+                  tol * (1.0 + std::abs(stepped.const_term)));
+      EXPECT_NEAR(ra.free_energy, rb.free_energy, tol * (1.0 + std::abs(rb.free_energy)));
+      EXPECT_TRUE(std::isfinite(ra.free_energy));
+    }
+  }
+}
+
+// The closed-form update (max_iterations = 0) at D = 21, M = 50, N = 100 makes no heap call.
+TEST(ExpertTrainer, NoHeapInTheClosedFormUpdateAtSarcosShape) {
+  OGPOE_REQUIRE_ALLOC_COUNTING();
+  constexpr int D = 21, M = 50, N = 100;
+  static ogpoe::ExpertTrainer<D, M, 1, 200> trainer;
+  static ogpoe::SparseGpExpert<D, M, 1> e;
+  static Eigen::Matrix<double, D, N> X;
+  static Eigen::Matrix<double, 1, N> Y;
+  std::mt19937 rng(6);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (Eigen::Index i = 0; i < X.size(); ++i) X(i) = nd(rng);
+  for (int i = 0; i < N; ++i) Y(i) = std::sin(X(0, i)) + 0.1 * nd(rng);
+  e.hyper.kernel.log_ell.setConstant(std::log(3.0));
+  ogpoe::ExpertFitOptions o;
+  o.max_iterations = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  std::uint64_t allocations = 0;
+  ogpoe::Status first, second;
+  {
+    ogpoe::test::AllocationScope scope;
+    first = trainer.update(e, X.data(), Y.data(), N, o);
+    second = trainer.update(e, X.data(), Y.data(), N, o);
+    allocations = scope.count();
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(first, ogpoe::Status::Ok);
+  EXPECT_EQ(second, ogpoe::Status::Ok);
+  EXPECT_EQ(allocations, 0u);
+}
+
 }  // namespace

@@ -122,8 +122,14 @@ Status ExpertTrainer<D, M, R, MaxN>::update(Expert& expert, const double* X, con
     jitter_ = jitter;
     options_ = &options;
     bool optimised = true;
-    if (!(options.freeze_hyperparameters &&
-          (options.freeze_inducing || !options.optimize_inducing))) {
+    // Closed form (docs/math.md 6, "Closed form"): nothing to optimise, or no iteration allowed.
+    // With theta and Z fixed at the start, q(u_b) is the bound's optimum in closed form (B6-B8), so
+    // the update is the greedy Z selection, one bound evaluation without gradient and the
+    // posterior; an optimiser call with max_iterations = 0 would only add one evaluation with the
+    // full gradient and return its start.
+    const bool nothing_to_optimise =
+        options.freeze_hyperparameters && (options.freeze_inducing || !options.optimize_inducing);
+    if (!nothing_to_optimise && options.max_iterations > 0) {
       LbfgsbOptions lo;
       lo.max_iterations = options.max_iterations;
       lo.max_evaluations = options.max_evaluations;

@@ -75,7 +75,8 @@ struct ExpertFitOptions {
   /// (docs/math.md 6): with batches of one sample the warm-up alone ruins real SARCOS (nMSE 0.88).
   bool optimize_inducing = true;
   double jitter_relative = 1e-6;  ///< diagonal jitter on K_uu, relative to sf2
-  int max_iterations = 30;        ///< L-BFGS-B iteration cap of one update (docs/math.md 6)
+  int max_iterations = 30;        ///< L-BFGS-B iteration cap of one update (docs/math.md 6); 0: the
+                                  ///< closed form (no optimiser call, docs/math.md 6 "Closed form")
   int max_evaluations = 60;
   double factr = 1e7;
   double pgtol = 1e-5;
