@@ -6,8 +6,9 @@ add_library(ogpoe_test_support OBJECT support/alloc_counter.cpp)
 target_include_directories(ogpoe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 ogpoe_apply_warnings(ogpoe_test_support)
 
-# The headers every test parses (GoogleTest and Eigen: about 2 s of each test's compile) are parsed once, into one precompiled header that
-# every test program reuses (docs/CONTRIBUTING.md, "Build time"). Its flags are the tests' own
+# The headers every test parses (GoogleTest and Eigen: 2-3 s of each test's compile) are parsed
+# once, into one precompiled header that every test program reuses (docs/CONTRIBUTING.md, "Build
+# time"). Its flags are the tests' own
 # (same definitions, warnings and libraries), so GCC accepts it everywhere; -Winvalid-pch under
 # -Werror turns a mismatch into an error instead of a silent re-parse. The aarch64 preset builds
 # without it (CMAKE_DISABLE_PRECOMPILE_HEADERS), which keeps every test's own includes complete.

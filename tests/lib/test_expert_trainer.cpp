@@ -353,21 +353,22 @@ TEST(ExpertTrainer, HybridModeLearnsTheResidualOfAMeanFunction) {
   EXPECT_LT(std::sqrt(se / kBatch), 0.15);
 }
 
-// fit, update and predict at D = 21, M = 50, N = 100 make no heap call.
-TEST(ExpertTrainer, NoHeapAtSarcosShape) {
-  OGPOE_REQUIRE_ALLOC_COUNTING();
+// Two updates (the first fit, then an online update) and 100 predictions at D = 21, M = 50,
+// N = 100 with `max_iterations` L-BFGS-B iterations per update make no heap call.
+void expect_no_heap_at_sarcos_shape(int max_iterations, unsigned seed) {
   constexpr int D = 21, M = 50, N = 100;
   static ogpoe::ExpertTrainer<D, M, 1, 200> trainer;
   static ogpoe::SparseGpExpert<D, M, 1> e;
   static Eigen::Matrix<double, D, N> X;
   static Eigen::Matrix<double, 1, N> Y;
-  std::mt19937 rng(5);
+  e = ogpoe::SparseGpExpert<D, M, 1>{};
+  std::mt19937 rng(seed);
   std::normal_distribution<double> nd(0.0, 1.0);
   for (Eigen::Index i = 0; i < X.size(); ++i) X(i) = nd(rng);
   for (int i = 0; i < N; ++i) Y(i) = std::sin(X(0, i)) + 0.1 * nd(rng);
   e.hyper.kernel.log_ell.setConstant(std::log(3.0));
   ogpoe::ExpertFitOptions o;
-  o.max_iterations = 5;
+  o.max_iterations = max_iterations;
   Eigen::internal::set_is_malloc_allowed(false);
   std::uint64_t allocations = 0;
   ogpoe::Status first, second;
@@ -384,6 +385,11 @@ TEST(ExpertTrainer, NoHeapAtSarcosShape) {
   EXPECT_EQ(second, ogpoe::Status::Ok);
   EXPECT_TRUE(std::isfinite(sink));
   EXPECT_EQ(allocations, 0u);
+}
+
+TEST(ExpertTrainer, NoHeapAtSarcosShape) {
+  OGPOE_REQUIRE_ALLOC_COUNTING();
+  expect_no_heap_at_sarcos_shape(5, 5);
 }
 
 // With no L-BFGS-B iteration allowed (max_iterations = 0: the warm-up of `robust+res+it0`, and
@@ -437,34 +443,10 @@ TEST(ExpertTrainer, ClosedFormUpdateEqualsTheOptimiserThatCannotStep) {
   }
 }
 
-// The closed-form update (max_iterations = 0) at D = 21, M = 50, N = 100 makes no heap call.
+// The closed-form update (max_iterations = 0) at the same shape makes no heap call either.
 TEST(ExpertTrainer, NoHeapInTheClosedFormUpdateAtSarcosShape) {
   OGPOE_REQUIRE_ALLOC_COUNTING();
-  constexpr int D = 21, M = 50, N = 100;
-  static ogpoe::ExpertTrainer<D, M, 1, 200> trainer;
-  static ogpoe::SparseGpExpert<D, M, 1> e;
-  static Eigen::Matrix<double, D, N> X;
-  static Eigen::Matrix<double, 1, N> Y;
-  std::mt19937 rng(6);
-  std::normal_distribution<double> nd(0.0, 1.0);
-  for (Eigen::Index i = 0; i < X.size(); ++i) X(i) = nd(rng);
-  for (int i = 0; i < N; ++i) Y(i) = std::sin(X(0, i)) + 0.1 * nd(rng);
-  e.hyper.kernel.log_ell.setConstant(std::log(3.0));
-  ogpoe::ExpertFitOptions o;
-  o.max_iterations = 0;
-  Eigen::internal::set_is_malloc_allowed(false);
-  std::uint64_t allocations = 0;
-  ogpoe::Status first, second;
-  {
-    ogpoe::test::AllocationScope scope;
-    first = trainer.update(e, X.data(), Y.data(), N, o);
-    second = trainer.update(e, X.data(), Y.data(), N, o);
-    allocations = scope.count();
-  }
-  Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(first, ogpoe::Status::Ok);
-  EXPECT_EQ(second, ogpoe::Status::Ok);
-  EXPECT_EQ(allocations, 0u);
+  expect_no_heap_at_sarcos_shape(0, 6);
 }
 
 }  // namespace
