@@ -68,6 +68,7 @@ const char* kUsage =
     "            grow (capacity policy: the radius grows as the capacity fills)\n"
     "            res (shared theta refitted on a reservoir sample of the stream)\n"
     "            refitsN (at most N refits after the first) resevN (NLML evaluations per fit)\n"
+    "            resrowsN (reservoir rows, 2-400; default 100)\n"
     "            novV (novelty splits: latent variance > V x prior at the nearest expert)\n"
     "            nnewN (batches of N after the first, 1-200; default 100)\n"
     "            greedyz (L-BFGS-B moves theta only; Z from the greedy selection)\n"
@@ -327,6 +328,9 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.novelty = num(t, 3);
     } else if (t.rfind("refits", 0) == 0) {
       o.reservoir_refits = static_cast<int>(num(t, 6));
+    } else if (t.rfind("resrows", 0) == 0) {
+      o.reservoir_rows = static_cast<int>(num(t, 7));
+      if (o.reservoir_rows < 2 || o.reservoir_rows > 400) return false;
     } else if (t.rfind("resev", 0) == 0) {
       o.reservoir_evals = static_cast<int>(num(t, 5));
     } else if (t == "grow") {

@@ -79,6 +79,7 @@ struct StreamOptions {
   bool reservoir = false;            ///< OgpoeConfig::shared_hyper_from_reservoir
   int reservoir_refits = -1;         ///< OgpoeConfig::reservoir_refits
   int reservoir_evals = 40;          ///< OgpoeConfig::reservoir_fit_evaluations
+  int reservoir_rows = 100;          ///< OgpoeConfig::reservoir_rows
   double novelty = 0.0;              ///< OgpoeConfig::novelty_variance
   bool optimize_inducing = true;     ///< ExpertFitOptions::optimize_inducing
 };
@@ -195,6 +196,13 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   }
   auto model = std::make_unique<Model>();
   res.model_bytes = sizeof(Model);
+  // The reservoir fit's workspace, only when the variant fits theta on a reservoir.
+  std::unique_ptr<typename Model::HyperFit> hyper_fit;
+  if (o.reservoir) {
+    hyper_fit = std::make_unique<typename Model::HyperFit>();
+    model->attach_hyper_fit(hyper_fit.get());
+    res.model_bytes += sizeof(typename Model::HyperFit);
+  }
   typename Model::Config cfg;
   cfg.lambda = o.lambda;
   cfg.rule = o.rule;
@@ -236,6 +244,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.shared_hyper_from_reservoir = o.reservoir;
   cfg.reservoir_refits = o.reservoir_refits;
   cfg.reservoir_fit_evaluations = o.reservoir_evals;
+  cfg.reservoir_rows = o.reservoir_rows;
   cfg.novelty_variance = o.novelty;
   cfg.fit.optimize_inducing = o.optimize_inducing;
   if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;

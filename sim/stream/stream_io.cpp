@@ -44,7 +44,8 @@ const char* stream_usage() {
          "                    [--predictions OUT.csv] [--quiet] [--jitter J] [--max-evals E]\n"
          "                    [--shared-after W] [--frozen-iter I] [--fusion-nearest N]\n"
          "                    [--capacity-policy nearest|grow] [--lambda-lengthscales L]\n"
-         "                    [--hyper-from-reservoir] [--novelty V] [--config paper|robust]\n"
+         "                    [--hyper-from-reservoir] [--reservoir-rows N] [--novelty V]\n"
+         "                    [--config paper|robust]\n"
          "                    [--forgetting G] [--greedy-z]\n"
          "  --config robust: lambda 1.5 (standardised units) unless --lambda is given, theta\n"
          "  shared after 1000 samples, fusion over the 3 nearest experts, capacity policy grow,\n"
@@ -163,6 +164,12 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
       }
     } else if (k == "--hyper-from-reservoir") {
       a.hyper_from_reservoir = true;
+    } else if (k == "--reservoir-rows") {
+      if (!value(v)) return false;
+      if (!parse_int(v, a.reservoir_rows) || a.reservoir_rows < 2 || a.reservoir_rows > 400) {
+        error = "--reservoir-rows must be an integer in [2, 400]";
+        return false;
+      }
     } else if (k == "--lambda-lengthscales" || k == "--novelty") {
       if (!value(v)) return false;
       double& dst = k == "--novelty" ? a.novelty : a.lambda_lengthscales;

@@ -31,6 +31,7 @@ struct StreamArgs {
   bool grow_radius = false;           ///< --capacity-policy grow (default nearest)
   double lambda_lengthscales = 0.0;   ///< --lambda-lengthscales L: partition in shared-l units
   bool hyper_from_reservoir = false;  ///< --hyper-from-reservoir: shared theta from a reservoir
+  int reservoir_rows = 100;           ///< --reservoir-rows N: its rows (2-400)
   double novelty = 0.0;               ///< --novelty V: novelty splits at V x prior variance
   double forgetting = 1.0;            ///< --forgetting G in (0, 1]: per-sample forgetting
   bool greedy_z = false;              ///< --greedy-z: L-BFGS-B moves theta only

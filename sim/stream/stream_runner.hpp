@@ -89,6 +89,12 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   if (a.grow_radius) cfg.capacity_policy = ogpoe::CapacityPolicy::GrowRadius;
   cfg.lambda_lengthscales = a.lambda_lengthscales;
   cfg.shared_hyper_from_reservoir = a.hyper_from_reservoir;
+  cfg.reservoir_rows = a.reservoir_rows;
+  std::unique_ptr<typename Model::HyperFit> hyper_fit;  // the reservoir fit's workspace
+  if (a.hyper_from_reservoir) {
+    hyper_fit = std::make_unique<typename Model::HyperFit>();
+    model->attach_hyper_fit(hyper_fit.get());
+  }
   cfg.novelty_variance = a.novelty;
   cfg.fusion_nearest = a.fusion_nearest;
   cfg.fit.freeze_inducing = a.freeze_z;

@@ -157,30 +157,37 @@ TEST(NoveltySplits, OpenClustersWhereTheNearestExpertIsUnsure) {
 // generator state and the refit schedule are in the blob). Its accuracy on the toy is a measured
 // regression bound, not a target: every refit moves theta under experts that have learned, and
 // that costs accuracy (0.128 against 0.053 without the reservoir; docs/results/robots.md).
-TEST(ReservoirTheta, ResumesBitIdenticallyAndModelsTheToy) {
+// Returns the toy's test RMSE of a stream of `rows` reservoir rows.
+double reservoir_run(int rows) {
   static ToyModel model, copy;
+  static ToyModel::HyperFit workspace;  // shared: the two models run one after the other
   model = ToyModel{};
   ToyModel::Config c = toy_config(0.5);
   c.shared_hyper_after_samples = 100;
   c.shared_hyper_from_reservoir = true;
-  ASSERT_EQ(model.configure(c), Status::Ok);
+  c.reservoir_rows = rows;
+  EXPECT_EQ(model.configure(c), Status::InvalidArgument) << "a reservoir fit needs a workspace";
+  model.attach_hyper_fit(&workspace);
+  EXPECT_EQ(model.configure(c), Status::Ok);
   const ogpoe::toy::SincStream s(6);
   constexpr int kBatches = ogpoe::toy::SincStream::kTrain / kB;
   static std::uint8_t buf[1 << 20];
   std::size_t saved = 0;
   for (int b = 0; b < kBatches; ++b) {
-    ASSERT_EQ(model.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB), Status::Ok);
+    EXPECT_EQ(model.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB), Status::Ok);
     if (b == 7) {
       saved = model.serialize(buf, sizeof buf);
-      ASSERT_GT(saved, 0u);
+      EXPECT_GT(saved, 0u);
     }
   }
-  ASSERT_TRUE(model.hyperparameters_frozen());
+  EXPECT_TRUE(model.hyperparameters_frozen());
   EXPECT_EQ(model.failed_updates(), 0);
   copy = ToyModel{};
-  ASSERT_EQ(copy.deserialize(buf, saved), Status::Ok);
+  EXPECT_EQ(copy.deserialize(buf, saved), Status::InvalidArgument) << "no workspace attached";
+  copy.attach_hyper_fit(&workspace);
+  EXPECT_EQ(copy.deserialize(buf, saved), Status::Ok);
   for (int b = 8; b < kBatches; ++b)
-    ASSERT_EQ(copy.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB), Status::Ok);
+    EXPECT_EQ(copy.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB), Status::Ok);
   EXPECT_EQ(copy.shared_hyperparameters().kernel.log_ell(0),
             model.shared_hyperparameters().kernel.log_ell(0));
   double se = 0.0;
@@ -191,9 +198,34 @@ TEST(ReservoirTheta, ResumesBitIdenticallyAndModelsTheToy) {
     se += err * err;
   }
   const double rmse = std::sqrt(se / ogpoe::toy::SincStream::kTest);
-  std::printf("reservoir-theta toy RMSE %.4f, %d experts, l %.3f\n", rmse, model.experts(),
-              std::exp(model.shared_hyperparameters().kernel.log_ell(0)));
-  EXPECT_LT(rmse, 0.16);
+  std::printf("reservoir-theta toy, %d rows: RMSE %.4f, %d experts, l %.3f\n", rows, rmse,
+              model.experts(), std::exp(model.shared_hyperparameters().kernel.log_ell(0)));
+  return rmse;
+}
+
+TEST(ReservoirTheta, ResumesBitIdenticallyAndModelsTheToy) {
+  EXPECT_LT(reservoir_run(100), 0.16);
+}
+
+// 400 rows (the toy's 500 samples fill them before the third fit): the fit beyond 100 rows, the
+// resume, and the blob, which holds exactly the configured rows.
+TEST(ReservoirTheta, FourHundredRowsResumeBitIdenticallyAndAreSerialised) {
+  EXPECT_LT(reservoir_run(400), 0.08);  // measured 0.063 (2026-12-21); 100 rows: 0.128
+  static ToyModel a, b;
+  static ToyModel::HyperFit workspace;
+  a = ToyModel{};
+  b = ToyModel{};
+  a.attach_hyper_fit(&workspace);
+  b.attach_hyper_fit(&workspace);
+  ToyModel::Config c = toy_config(0.5);
+  c.shared_hyper_after_samples = 100;
+  c.shared_hyper_from_reservoir = true;
+  ASSERT_EQ(a.configure(c), Status::Ok);
+  c.reservoir_rows = 400;
+  ASSERT_EQ(b.configure(c), Status::Ok);
+  EXPECT_EQ(b.serialized_size() - a.serialized_size(), std::size_t{300 * (1 + 1) * 8});
+  c.reservoir_rows = 1;
+  EXPECT_EQ(a.configure(c), Status::InvalidArgument);
 }
 
 }  // namespace

@@ -61,18 +61,21 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
       K * sizeof(ogpoe::GpPredictor<D, M, R>) + kDouble * static_cast<std::size_t>(D * K + 2 * D),
       128);
   // The model: K experts + K predictors + one trainer + batch buffers (2 D N + 2 R N) + means,
-  // and the reservoir of the shared theta (issue 14): its rows ((D + R) n_r) and its exact fit.
+  // and the reservoir of the shared theta (issue 14): its rows ((D + R) n_r); its exact fit's
+  // workspace is the caller's (OgpoeModel::HyperFit, attach_hyper_fit).
   constexpr int nr = SarcosModel::kReservoir;
   const std::size_t model_payload =
       K * (sizeof(SarcosExpert) + sizeof(ogpoe::GpPredictor<D, M, R>)) + sizeof(SarcosTrainer) +
-      sizeof(ogpoe::ExactHyperFit<D, R, nr>) +
       kDouble * static_cast<std::size_t>(2 * D * N + 2 * R * N + D * K + D * M + K + (D + R) * nr);
   expect_between<SarcosModel>("OgpoeModel<21,50,1,16,200>", model_payload, 4096);
+  // The reservoir fit's workspace: K_f and L (n_r^2 each), alpha (R n_r), one column of L^-1.
+  expect_between<SarcosModel::HyperFit>(
+      "ExactHyperFit<21,1,400>", kDouble * static_cast<std::size_t>(2 * nr * nr + R * nr + nr + D),
+      128);
   const std::size_t ctr_payload =
       K * (sizeof(ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>) +
            sizeof(ogpoe::GpPredictor<kCtrD, kCtrM, kCtrR>)) +
       sizeof(ogpoe::ExpertTrainer<kCtrD, kCtrM, kCtrR, N>) +
-      sizeof(ogpoe::ExactHyperFit<kCtrD, kCtrR, nr>) +
       kDouble * static_cast<std::size_t>(2 * kCtrD * N + 2 * kCtrR * N + kCtrD * K + kCtrD * kCtrM +
                                          K + (kCtrD + kCtrR) * nr);
   expect_between<CtrModel>("OgpoeModel<6,25,3,16,200>", ctr_payload, 4096);

@@ -72,16 +72,19 @@ struct OgpoeConfig {
   double lambda_lengthscales = 0.0;
   CapacityPolicy capacity_policy = CapacityPolicy::Nearest;
   /// With shared_hyper_after_samples = W > 0: the shared theta is fitted (exact GP marginal
-  /// likelihood, sparse_gp/exact_hyper_fit.hpp) on a uniform random sample of kReservoir rows of
-  /// the whole stream so far, kept in fixed memory (reservoir sampling), at W samples and again
+  /// likelihood, sparse_gp/exact_hyper_fit.hpp) on a uniform random sample of reservoir_rows rows
+  /// of the whole stream so far, kept in fixed memory (reservoir sampling), at W samples and again
   /// each time the sample count doubles, instead of being taken from the expert with the most
   /// samples (docs/model.md, "Shared hyperparameters from a reservoir"). Experts adopt a new theta
-  /// at their next update.
+  /// at their next update. The fit's workspace is the caller's (OgpoeModel::attach_hyper_fit).
   bool shared_hyper_from_reservoir = false;
   /// NLML evaluations of one reservoir fit, and how many refits follow the first (-1: one each
   /// time the sample count doubles, for ever).
   int reservoir_fit_evaluations = 40;
   int reservoir_refits = -1;
+  /// Rows of the reservoir, at least 2; more than the shape's kReservoir means kReservoir. The fit
+  /// costs O(rows^3) per evaluation (about 12 ms at 400 rows, D 21; docs/results/robots.md).
+  int reservoir_rows = 100;
   /// > 0: a sample within the radius also opens a cluster when the nearest cluster's expert (as
   /// it stood before the batch) is this unsure there: latent variance > novelty_variance x its
   /// prior variance (docs/model.md, "Novelty splits"). A coarse lambda then cannot leave one
@@ -123,11 +126,15 @@ class OgpoeModel {
   static constexpr int kInducing = M;
   static constexpr int kMaxExperts = K;
   static constexpr int kMaxBatch = MaxBatch;
-  /// Rows of the reservoir that shared_hyper_from_reservoir fits theta on (exact GP: O(n^3)).
-  static constexpr int kReservoir = MaxBatch < 100 ? MaxBatch : 100;
+  /// The most rows of the reservoir that shared_hyper_from_reservoir fits theta on (exact GP:
+  /// O(n^3)); OgpoeConfig::reservoir_rows chooses how many are used.
+  static constexpr int kReservoir = MaxBatch < 100 ? MaxBatch : 400;
   using Expert = SparseGpExpert<D, M, R>;
   using Config = OgpoeConfig<D, R>;
   using Input = Eigen::Matrix<double, D, 1>;
+  /// The reservoir fit's workspace: two kReservoir^2 arrays of doubles (2.6 MB at 400 rows), so it
+  /// is not part of every model but owned by the caller (attach_hyper_fit).
+  using HyperFit = ExactHyperFit<D, R, kReservoir>;
   using Prediction = FusedPrediction<R>;
 
   /// Everything a real-time reader needs to predict: trivially copyable (plain arrays), fixed
@@ -165,9 +172,14 @@ class OgpoeModel {
     configure(Config{});
   }
 
-  /// Sets the configuration; only before the first batch (InvalidArgument afterwards or when a
-  /// value is out of range).
+  /// Sets the configuration; only before the first batch (InvalidArgument afterwards, when a
+  /// value is out of range, or for shared_hyper_from_reservoir without an attached workspace).
   Status configure(const Config& c) noexcept;
+
+  /// The workspace of the reservoir fit (shared_hyper_from_reservoir), owned by the caller and
+  /// used only inside add_batch(); attach it before configure() or deserialize(). Models used one
+  /// at a time may share one. A copy of the model shares its workspace.
+  void attach_hyper_fit(HyperFit* fit) noexcept { hyper_fit_ = fit; }
   const Config& config() const noexcept { return cfg_; }
   /// Initial inducing inputs of the first expert (D x M column-major, data units), instead of the
   /// greedy selection from the first batch. Only before the first batch.
@@ -227,9 +239,10 @@ class OgpoeModel {
   /// 2: shared-hyperparameter schedule state; 3: ExpertFitOptions::forgetting; 4: the portable
   /// wire format (model/wire.hpp: explicit fields, no padding, validated enums and flags, 64-bit
   /// counters, only the used cluster means); 5: issue 14's options (lambda_lengthscales,
-  /// capacity_policy, the reservoir and its state, novelty_variance, optimize_inducing). Older
-  /// blobs are rejected as CorruptData.
-  static constexpr std::uint32_t kVersion = 5;
+  /// capacity_policy, the reservoir and its state, novelty_variance, optimize_inducing);
+  /// 6: reservoir_rows, and the reservoir's configured rows only. Older blobs are rejected as
+  /// CorruptData.
+  static constexpr std::uint32_t kVersion = 6;
 
   std::size_t serialized_size() const noexcept;
   /// Writes the model into buffer; returns the bytes written, 0 when capacity is too small.
@@ -270,7 +283,7 @@ class OgpoeModel {
   template <class V>
   static void visit_hyper(V& v, GpHyperparameters<D>& h) noexcept;
   template <class V>
-  void visit_clusters(V& v, int count) noexcept;
+  void visit_clusters(V& v, int count, int reservoir_rows) noexcept;
   static bool valid_config(const Config& c) noexcept;
   static bool valid_fit(const ExpertFitOptions& o) noexcept;
   void write_all(wire::Writer& w) const noexcept;
@@ -303,6 +316,9 @@ class OgpoeModel {
   void fit_shared_hyperparameters() noexcept;
   void offer_to_reservoir(int n) noexcept;
   int nearest_among(const Input& x, int count, double& d2) const noexcept;
+  static int reservoir_capacity(const Config& c) noexcept {
+    return c.reservoir_rows < kReservoir ? c.reservoir_rows : kReservoir;
+  }
   static Input inverse_squared_lengthscales(const GpHyperparameters<D>& h) noexcept {
     return (-2.0 * h.kernel.log_ell.array()).exp().matrix();
   }
@@ -324,7 +340,7 @@ class OgpoeModel {
   // Reservoir sample of the stream (scaled inputs, residual targets): shared_hyper_from_reservoir.
   Eigen::Matrix<double, D, kReservoir> Xr_ = Eigen::Matrix<double, D, kReservoir>::Zero();
   Eigen::Matrix<double, R, kReservoir> Yr_ = Eigen::Matrix<double, R, kReservoir>::Zero();
-  ExactHyperFit<D, R, kReservoir> hyper_fit_;
+  HyperFit* hyper_fit_ = nullptr;  ///< the caller's (attach_hyper_fit)
   Eigen::Matrix<double, D, M> initial_Z_ = Eigen::Matrix<double, D, M>::Zero();
   bool has_initial_Z_ = false;
   Counters counters_;
@@ -336,6 +352,7 @@ class OgpoeModel {
 template <int D, int M, int R, int K, int MaxBatch>
 Status OgpoeModel<D, M, R, K, MaxBatch>::configure(const Config& c) noexcept {
   if (dp_.count() > 0 || !valid_config(c)) return Status::InvalidArgument;
+  if (c.shared_hyper_from_reservoir && hyper_fit_ == nullptr) return Status::InvalidArgument;
   ExpertFitOptions fit = c.fit;
   if (c.lengthscale_bound_from_lambda)
     fit.lengthscale_upper = std::fmin(fit.lengthscale_upper, 2.0 * c.lambda);
@@ -632,13 +649,14 @@ void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
   // gradient vanishes; a warm start alone walks the ARD lengthscales off to their bounds).
   const int evals = cfg_.reservoir_fit_evaluations;
   const auto loan = trainer_.lend_solver();
-  const bool cold_ok = hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, theta, loan.solver,
-                                      loan.x, loan.lower, loan.upper, evals) == Status::Ok;
-  const double cold = cold_ok ? hyper_fit_.value() : std::numeric_limits<double>::infinity();
+  HyperFit& hyper_fit = *hyper_fit_;  // configure() and deserialize() checked it is attached
+  const bool cold_ok = hyper_fit.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, theta, loan.solver,
+                                     loan.x, loan.lower, loan.upper, evals) == Status::Ok;
+  const double cold = cold_ok ? hyper_fit.value() : std::numeric_limits<double>::infinity();
   GpHyperparameters<D> warm = shared_hyper_;
-  const bool warm_ok = hyper_fit_.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, warm, loan.solver,
-                                      loan.x, loan.lower, loan.upper, evals) == Status::Ok;
-  if (warm_ok && hyper_fit_.value() < cold) theta = warm;
+  const bool warm_ok = hyper_fit.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, warm, loan.solver, loan.x,
+                                     loan.lower, loan.upper, evals) == Status::Ok;
+  if (warm_ok && hyper_fit.value() < cold) theta = warm;
   if (!cold_ok && !warm_ok) {
     ++counters_.failed_updates;
     return;
@@ -653,9 +671,10 @@ void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
 template <int D, int M, int R, int K, int MaxBatch>
 void OgpoeModel<D, M, R, K, MaxBatch>::offer_to_reservoir(int n) noexcept {
   if (!cfg_.shared_hyper_from_reservoir) return;
+  const std::int64_t capacity = reservoir_capacity(cfg_);
   for (int i = 0; i < n; ++i) {
     std::int64_t slot = counters_.reservoir_seen;
-    if (slot >= kReservoir) {
+    if (slot >= capacity) {
       std::uint64_t z = static_cast<std::uint64_t>(counters_.reservoir_rng) + 0x9E3779B97F4A7C15ull;
       counters_.reservoir_rng = static_cast<std::int64_t>(z);
       z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -665,10 +684,10 @@ void OgpoeModel<D, M, R, K, MaxBatch>::offer_to_reservoir(int n) noexcept {
           static_cast<std::int64_t>(z % static_cast<std::uint64_t>(counters_.reservoir_seen + 1));
     }
     ++counters_.reservoir_seen;
-    if (slot >= kReservoir) continue;
+    if (slot >= capacity) continue;
     Xr_.col(static_cast<Eigen::Index>(slot)) = Xs_.col(i);
     Yr_.col(static_cast<Eigen::Index>(slot)) = Ys_.col(i);
-    if (counters_.reservoir_fill < kReservoir) ++counters_.reservoir_fill;
+    if (counters_.reservoir_fill < capacity) ++counters_.reservoir_fill;
   }
 }
 

@@ -139,11 +139,13 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
   v.i32(cfg.reservoir_refits);
   v.f64(cfg.novelty_variance);
   v.i64(counters.refits);
+  v.i32(cfg.reservoir_rows);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
 template <class V>
-void OgpoeModel<D, M, R, K, MaxBatch>::visit_clusters(V& v, int count) noexcept {
+void OgpoeModel<D, M, R, K, MaxBatch>::visit_clusters(V& v, int count,
+                                                      int reservoir_rows) noexcept {
   for (int k = 0; k < count; ++k) {
     auto mean = dp_.raw_means().col(k);
     v.mat(mean);
@@ -165,8 +167,12 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_clusters(V& v, int count) noexcept 
     v.i64(e.samples_seen);
     v.f64(e.last_free_energy);
   }
-  v.mat(Xr_);  // the reservoir: kReservoir rows always (unused rows are zero)
-  v.mat(Yr_);
+  // The reservoir: its configured capacity (unused rows are zero; the count was validated before
+  // this is read).
+  auto xr = Xr_.leftCols(reservoir_rows);
+  auto yr = Yr_.leftCols(reservoir_rows);
+  v.mat(xr);
+  v.mat(yr);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -185,7 +191,8 @@ bool OgpoeModel<D, M, R, K, MaxBatch>::valid_config(const Config& c) noexcept {
   if (c.fusion_nearest < 0 || c.shared_hyper_after_samples < 0 || c.frozen_max_iterations < 0)
     return false;
   if (!(c.lambda_lengthscales >= 0.0) || !std::isfinite(c.lambda_lengthscales)) return false;
-  if (c.reservoir_fit_evaluations < 1 || c.reservoir_refits < -1) return false;
+  if (c.reservoir_fit_evaluations < 1 || c.reservoir_refits < -1 || c.reservoir_rows < 2)
+    return false;
   if (!(c.novelty_variance >= 0.0 && c.novelty_variance <= 1.0)) return false;
   if (c.capacity_policy != CapacityPolicy::Nearest &&
       c.capacity_policy != CapacityPolicy::GrowRadius)
@@ -215,7 +222,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::write_all(wire::Writer& w) const noexcept
   v.w.i32(count);
   visit_scalars(v, self.cfg_, self.fit_, self.frozen_fit_, self.shared_hyper_, self.hyper_frozen_,
                 self.counters_);
-  self.visit_clusters(v, count);
+  self.visit_clusters(v, count, reservoir_capacity(self.cfg_));
   w = v.w;
 }
 
@@ -265,13 +272,16 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   Counters counters;
   LoadVisitor check{r, true};
   visit_scalars(check, cfg, fit, frozen, shared, hyper_frozen, counters);
+  if (!check.r.ok || cfg.reservoir_rows < 2) return Status::CorruptData;
   check.store = false;
-  visit_clusters(check, count);
+  visit_clusters(check, count, reservoir_capacity(cfg));
   if (!check.r.ok || check.r.pos != body) return Status::CorruptData;
+  if (cfg.shared_hyper_from_reservoir && hyper_fit_ == nullptr) return Status::InvalidArgument;
   if (!valid_config(cfg) || !valid_fit(cfg.fit) || !valid_fit(fit) ||
       (hyper_frozen && !valid_fit(frozen)))
     return Status::CorruptData;
-  if (counters.reservoir_fill > kReservoir || counters.reservoir_fill > counters.reservoir_seen)
+  if (counters.reservoir_fill > reservoir_capacity(cfg) ||
+      counters.reservoir_fill > counters.reservoir_seen)
     return Status::CorruptData;
 
   // Load: the same fields again, now into the model (cannot fail: the bytes were just read).
@@ -280,7 +290,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   const MeanFunction<D, R> keep_snapshot_mean = cfg_.snapshot_mean_function;
   const int keep_nearest = cfg_.fusion_nearest;
   visit_scalars(load, cfg_, fit_, frozen_fit_, shared_hyper_, hyper_frozen_, counters_);
-  visit_clusters(load, count);
+  visit_clusters(load, count, reservoir_capacity(cfg));
   cfg_.mean_function = keep_mean;
   cfg_.snapshot_mean_function = keep_snapshot_mean;
   cfg_.fusion_nearest = keep_nearest;

@@ -102,6 +102,7 @@ class ExactHyperFit {
   double& at(double* m, int i, int j) noexcept {
     return m[static_cast<std::size_t>(j) * N + static_cast<std::size_t>(i)];
   }
+  static double* col(double* m, int j) noexcept { return m + static_cast<std::size_t>(j) * N; }
 
   const double* X_ = nullptr;
   const double* Y_ = nullptr;
@@ -112,6 +113,7 @@ class ExactHyperFit {
   double Kf_[static_cast<std::size_t>(N) * N];  ///< signal part sf2 exp(-r^2/2)
   double L_[static_cast<std::size_t>(N) * N];   ///< Cholesky factor L, then L^-1 in place
   double alpha_[static_cast<std::size_t>(N) * R];
+  double work_[static_cast<std::size_t>(N)];  ///< one column of L^-1 while it is solved
   double inv_ell2_[static_cast<std::size_t>(D)];
 };
 
@@ -133,32 +135,38 @@ double ExactHyperFit<D, R, N>::nlml(const Vec& x, Vec& g) noexcept {
       at(L_, i, j) = i == j ? k + sn2 + jitter_ * sf2 : k;
     }
   }
-  // In-place Cholesky (lower), column by column.
+  // Every loop below runs down a column (contiguous in the column-major arrays), so that it
+  // vectorises: at n = 400 the row-wise versions were several times slower.
+  // In-place Cholesky (lower), left-looking: column j -= L_jk x column k for k < j, then scaled.
   double logdet = 0.0;
   for (int j = 0; j < n; ++j) {
-    double djj = at(L_, j, j);
-    for (int k = 0; k < j; ++k) djj -= at(L_, j, k) * at(L_, j, k);
+    double* cj = col(L_, j);
+    for (int k = 0; k < j; ++k) {
+      const double* ck = col(L_, k);
+      const double ljk = ck[j];
+      for (int i = j; i < n; ++i) cj[i] -= ljk * ck[i];
+    }
+    const double djj = cj[j];
     if (!(djj > 0.0) || !std::isfinite(djj)) {
       g.setZero();
       return std::numeric_limits<double>::quiet_NaN();
     }
     const double ljj = std::sqrt(djj);
-    at(L_, j, j) = ljj;
+    cj[j] = ljj;
     logdet += 2.0 * std::log(ljj);
-    for (int i = j + 1; i < n; ++i) {
-      double v = at(L_, i, j);
-      for (int k = 0; k < j; ++k) v -= at(L_, i, k) * at(L_, j, k);
-      at(L_, i, j) = v / ljj;
-    }
+    for (int i = j + 1; i < n; ++i) cj[i] /= ljj;
   }
-  // alpha = K^-1 y per output; data fit term.
+  // alpha = K^-1 y per output (forward substitution by columns, back substitution by dot
+  // products down the columns of L); data fit term.
   double fit = 0.0;
   for (int r = 0; r < R; ++r) {
     double* a = alpha_ + static_cast<std::size_t>(r) * N;
-    for (int i = 0; i < n; ++i) {
-      double v = Y_[i * R + r];
-      for (int k = 0; k < i; ++k) v -= at(L_, i, k) * a[k];
-      a[i] = v / at(L_, i, i);
+    for (int i = 0; i < n; ++i) a[i] = Y_[i * R + r];
+    for (int k = 0; k < n; ++k) {
+      const double* ck = col(L_, k);
+      a[k] /= ck[k];
+      const double ak = a[k];
+      for (int i = k + 1; i < n; ++i) a[i] -= ck[i] * ak;
     }
     for (int i = 0; i < n; ++i) fit += a[i] * a[i];
     for (int i = n - 1; i >= 0; --i) {
@@ -169,17 +177,19 @@ double ExactHyperFit<D, R, N>::nlml(const Vec& x, Vec& g) noexcept {
   }
   constexpr double kLog2Pi = 1.8378770664093453;
   const double value = 0.5 * fit + 0.5 * R * logdet + 0.5 * n * R * kLog2Pi;
-  // L^-1 in place (lower), then K^-1 = L^-T L^-1.
+  // L^-1 in place (lower), then K^-1 = L^-T L^-1. Column j of L^-1 is L^-1 e_j, solved forward
+  // by columns into work_; it needs L's columns k >= j only, so it may then replace column j.
   for (int j = 0; j < n; ++j) {
-    at(L_, j, j) = 1.0 / at(L_, j, j);
-    for (int i = j + 1; i < n; ++i) {
-      double v = 0.0;
-      for (int k = j; k < i; ++k) v -= at(L_, i, k) * at(L_, k, j);
-      at(L_, i, j) = v / at(L_, i, i);
+    for (int i = j; i < n; ++i) work_[i] = i == j ? 1.0 : 0.0;
+    for (int k = j; k < n; ++k) {
+      const double* ck = col(L_, k);
+      work_[k] /= ck[k];
+      const double xk = work_[k];
+      for (int i = k + 1; i < n; ++i) work_[i] -= ck[i] * xk;
     }
+    double* cj = col(L_, j);
+    for (int i = j; i < n; ++i) cj[i] = work_[i];
   }
-  // Column j of L^-1 replaces column j of L: (L^-1)_ij = -(sum_{k=j}^{i-1} L_ik (L^-1)_kj) / L_ii
-  // reads L only in columns >= j and on the diagonal below j, which are still L's. Then
   // W = R K^-1 - sum_r alpha_r alpha_r' (eq. H2) entry by entry, straight into the gradient.
   g.setZero();
   double trace_w = 0.0;
