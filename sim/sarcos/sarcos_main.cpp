@@ -68,7 +68,8 @@ const char* kUsage =
     "            grow (capacity policy: the radius grows as the capacity fills)\n"
     "            res (shared theta refitted on a reservoir sample of the stream)\n"
     "            refitsN (at most N refits after the first) resevN (NLML evaluations per fit)\n"
-    "            resrowsN (reservoir rows, 2-400; default 100)\n"
+    "            resrowsN (reservoir rows, 2-400; default 100) defer (the reservoir fit\n"
+    "            outside the update: run after the batch, its CPU time apart as 'fits')\n"
     "            novV (novelty splits: latent variance > V x prior at the nearest expert)\n"
     "            nnewN (batches of N after the first, 1-200; default 100)\n"
     "            greedyz (L-BFGS-B moves theta only; Z from the greedy selection)\n"
@@ -328,6 +329,8 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.novelty = num(t, 3);
     } else if (t.rfind("refits", 0) == 0) {
       o.reservoir_refits = static_cast<int>(num(t, 6));
+    } else if (t == "defer") {
+      o.reservoir_deferred = true;
     } else if (t.rfind("resrows", 0) == 0) {
       o.reservoir_rows = static_cast<int>(num(t, 7));
       if (o.reservoir_rows < 2 || o.reservoir_rows > 400) return false;
@@ -376,14 +379,18 @@ void print_expert_theta(const StreamResult& r) {
 }
 
 void report_stream(Out& out, const std::string& set, const StreamResult& r, const char* kind) {
-  char extra[256];
+  char fits[96] = "";
+  if (r.fits > 0)
+    std::snprintf(fits, sizeof fits, "  fits %d CPU ms %.0f/%.0f", r.fits, r.fit_cpu_ms.median,
+                  r.fit_cpu_ms.max);
+  char extra[384];
   std::snprintf(
       extra, sizeof extra,
       "K %d hits %ld  train %.1f s (CPU %.1f s)  update ms %.1f/%.1f/%.1f (CPU %.2f/%.1f/%.1f)  "
-      "predict us %.1f  preq nMSE %.4f",
+      "predict us %.1f  preq nMSE %.4f%s",
       r.K, r.capacity_hits, r.train_seconds, r.train_cpu_seconds, r.update_ms.median,
       r.update_ms.p99, r.update_ms.max, r.update_cpu_ms.median, r.update_cpu_ms.p99,
-      r.update_cpu_ms.max, r.predict_us.median, r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0]);
+      r.update_cpu_ms.max, r.predict_us.median, r.preq_nmse.empty() ? 0.0 : r.preq_nmse[0], fits);
   std::string joints;
   for (int j : r.opt.joints) joints += (joints.empty() ? "" : ",") + std::to_string(j + 1);
   for (const auto& [fusion, s] : r.fusion_scores) {
@@ -413,6 +420,7 @@ void report_stream(Out& out, const std::string& set, const StreamResult& r, cons
                 r.model_bytes);
   out.line(std::string(head) + "\"update_ms\":" + jsum(r.update_ms) + ",\"update_cpu_ms\":" +
            jsum(r.update_cpu_ms) + ",\"experts_updated\":" + jsum(r.experts_updated) +
+           ",\"fits\":" + std::to_string(r.fits) + ",\"fit_cpu_ms\":" + jsum(r.fit_cpu_ms) +
            ",\"predict_us\":" + jsum(r.predict_us) + ",\"prequential_rmse\":" + jarr(r.preq_rmse) +
            ",\"prequential_nmse\":" + jarr(r.preq_nmse) + ",\"fusion\":{" + fs +
            "},\"k_trace\":" + jarr(kt) + "}");

@@ -80,6 +80,7 @@ struct StreamOptions {
   int reservoir_refits = -1;         ///< OgpoeConfig::reservoir_refits
   int reservoir_evals = 40;          ///< OgpoeConfig::reservoir_fit_evaluations
   int reservoir_rows = 100;          ///< OgpoeConfig::reservoir_rows
+  bool reservoir_deferred = false;   ///< OgpoeConfig::reservoir_fit_deferred
   double novelty = 0.0;              ///< OgpoeConfig::novelty_variance
   bool optimize_inducing = true;     ///< ExpertFitOptions::optimize_inducing
 };
@@ -167,6 +168,11 @@ struct StreamResult {
   /// descheduled or paused, which the wall-clock figures are not.
   Summary3 update_cpu_ms;
   Summary3 experts_updated;  ///< experts updated per batch (what makes a batch expensive)
+  /// Deferred reservoir fits (OgpoeConfig::reservoir_fit_deferred), thread CPU ms each: run after
+  /// the batch that requested them and adopted before the next, outside update_ms (a robot runs
+  /// them on another thread).
+  Summary3 fit_cpu_ms;
+  int fits = 0;
   std::size_t model_bytes = 0;
   std::vector<std::pair<std::string, Scores>> fusion_scores;  ///< first: the configured rule
   std::vector<double> preq_rmse, preq_nmse;  ///< over every training row after the first batch
@@ -245,6 +251,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.reservoir_refits = o.reservoir_refits;
   cfg.reservoir_fit_evaluations = o.reservoir_evals;
   cfg.reservoir_rows = o.reservoir_rows;
+  cfg.reservoir_fit_deferred = o.reservoir_deferred;
   cfg.novelty_variance = o.novelty;
   cfg.fit.optimize_inducing = o.optimize_inducing;
   if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;
@@ -264,7 +271,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     }
   };
 
-  std::vector<double> upd, upd_cpu, nupd;
+  std::vector<double> upd, upd_cpu, nupd, fit_cpu;
   auto thread_ms = [] {
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -303,6 +310,14 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     res.train_cpu_seconds += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     upd.push_back(std::chrono::duration<double, std::milli>(clock::now() - s).count());
     upd_cpu.push_back(thread_ms() - tc0);
+    if (rep.hyper_fit_requested) {
+      const std::clock_t f0 = std::clock();
+      const double tf0 = thread_ms();
+      hyper_fit->run();
+      if (model->adopt_hyper_fit() != ogpoe::Status::Ok) ++res.failed_updates;
+      fit_cpu.push_back(thread_ms() - tf0);
+      res.train_cpu_seconds += static_cast<double>(std::clock() - f0) / CLOCKS_PER_SEC;
+    }
     nupd.push_back(static_cast<double>(rep.experts_updated));
     res.k_trace.push_back(model->experts());
     pos += b;
@@ -311,9 +326,11 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   res.update_ms = summarize3(upd);
   res.update_cpu_ms = summarize3(upd_cpu);
   res.experts_updated = summarize3(nupd);
+  res.fits = static_cast<int>(fit_cpu.size());
+  if (!fit_cpu.empty()) res.fit_cpu_ms = summarize3(fit_cpu);
   res.K = model->experts();
   res.capacity_hits = model->capacity_hits();
-  res.failed_updates = model->failed_updates();
+  res.failed_updates += model->failed_updates();
   for (int k = 0; k < model->experts(); ++k) {
     const auto& h = model->expert(k).hyper;
     std::vector<double> t{h.kernel.log_sf2};

@@ -68,10 +68,14 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
       K * (sizeof(SarcosExpert) + sizeof(ogpoe::GpPredictor<D, M, R>)) + sizeof(SarcosTrainer) +
       kDouble * static_cast<std::size_t>(2 * D * N + 2 * R * N + D * K + D * M + K + (D + R) * nr);
   expect_between<SarcosModel>("OgpoeModel<21,50,1,16,200>", model_payload, 4096);
-  // The reservoir fit's workspace: K_f and L (n_r^2 each), alpha (R n_r), one column of L^-1.
+  // The reservoir fit's workspace (the caller's): the exact fit's K_f and L (n_r^2 each), alpha
+  // (R n_r), one column of L^-1 and 1/l^2; the job's copy of the reservoir ((D + R) n_r); its own
+  // solver of the trainer's size with x and the bounds; three thetas and the bounds (< 1 KiB).
   expect_between<SarcosModel::HyperFit>(
-      "ExactHyperFit<21,1,400>", kDouble * static_cast<std::size_t>(2 * nr * nr + R * nr + nr + D),
-      128);
+      "ReservoirFit<21,1,400,1073>",
+      sizeof(SarcosLbfgsb) + kDouble * static_cast<std::size_t>(2 * nr * nr + R * nr + nr + D +
+                                                                (D + R) * nr + 3 * kSarcosVars),
+      1024);
   const std::size_t ctr_payload =
       K * (sizeof(ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>) +
            sizeof(ogpoe::GpPredictor<kCtrD, kCtrM, kCtrR>)) +

@@ -17,10 +17,10 @@
 #include "ogpoe/model/dp_means.hpp"
 #include "ogpoe/model/fusion.hpp"
 #include "ogpoe/model/wire.hpp"
-#include "ogpoe/sparse_gp/exact_hyper_fit.hpp"
 #include "ogpoe/sparse_gp/expert.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/predictor.hpp"
+#include "ogpoe/sparse_gp/reservoir_fit.hpp"
 #include "ogpoe/status.hpp"
 
 namespace ogpoe {
@@ -85,6 +85,12 @@ struct OgpoeConfig {
   /// Rows of the reservoir, at least 2; more than the shape's kReservoir means kReservoir. The fit
   /// costs O(rows^3) per evaluation (about 12 ms at 400 rows, D 21; docs/results/robots.md).
   int reservoir_rows = 100;
+  /// false: a due reservoir fit runs inside add_batch(). true: add_batch() only sets the fit up in
+  /// the attached workspace and says so (BatchReport::hyper_fit_requested); the caller runs
+  /// HyperFit::run(), on any thread, and hands the result back with adopt_hyper_fit() between
+  /// batches. No further fit is requested until then (docs/model.md, "The fit off the update
+  /// path").
+  bool reservoir_fit_deferred = false;
   /// > 0: a sample within the radius also opens a cluster when the nearest cluster's expert (as
   /// it stood before the batch) is this unsure there: latent variance > novelty_variance x its
   /// prior variance (docs/model.md, "Novelty splits"). A coarse lambda then cannot leave one
@@ -115,6 +121,9 @@ struct BatchReport {
   int iterations = 0;  ///< summed over the experts updated
   int evaluations = 0;
   double free_energy = 0;  ///< summed over the experts updated
+  /// A reservoir fit was set up in the attached workspace (OgpoeConfig::reservoir_fit_deferred):
+  /// run it, then adopt_hyper_fit().
+  bool hyper_fit_requested = false;
 };
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -132,9 +141,10 @@ class OgpoeModel {
   using Expert = SparseGpExpert<D, M, R>;
   using Config = OgpoeConfig<D, R>;
   using Input = Eigen::Matrix<double, D, 1>;
-  /// The reservoir fit's workspace: two kReservoir^2 arrays of doubles (2.6 MB at 400 rows), so it
-  /// is not part of every model but owned by the caller (attach_hyper_fit).
-  using HyperFit = ExactHyperFit<D, R, kReservoir>;
+  /// The reservoir fit's workspace and job (sparse_gp/reservoir_fit.hpp): two kReservoir^2 arrays
+  /// of doubles (2.6 MB at 400 rows) and a solver of the expert trainer's size, so it is not part
+  /// of every model but owned by the caller (attach_hyper_fit).
+  using HyperFit = ReservoirFit<D, R, kReservoir, ExpertTrainer<D, M, R, MaxBatch>::kVars>;
   using Prediction = FusedPrediction<R>;
 
   /// Everything a real-time reader needs to predict: trivially copyable (plain arrays), fixed
@@ -180,6 +190,14 @@ class OgpoeModel {
   /// used only inside add_batch(); attach it before configure() or deserialize(). Models used one
   /// at a time may share one. A copy of the model shares its workspace.
   void attach_hyper_fit(HyperFit* fit) noexcept { hyper_fit_ = fit; }
+
+  /// Adopts the result of the requested reservoir fit (OgpoeConfig::reservoir_fit_deferred) once
+  /// HyperFit::run() has finished: the shared theta that experts take at their next update.
+  /// InvalidArgument when no fit is outstanding or it has not run; the fit's own failure
+  /// (OptimizerFailed) keeps the current theta and counts as a failed update.
+  Status adopt_hyper_fit() noexcept;
+  /// A requested reservoir fit has not been adopted yet.
+  bool hyper_fit_outstanding() const noexcept { return counters_.fit_outstanding != 0; }
   const Config& config() const noexcept { return cfg_; }
   /// Initial inducing inputs of the first expert (D x M column-major, data units), instead of the
   /// greedy selection from the first batch. Only before the first batch.
@@ -268,7 +286,8 @@ class OgpoeModel {
     std::int64_t reservoir_fill = 0;
     std::int64_t reservoir_rng = 0x2545F4914F6CDD1D;
     std::int64_t next_refit = 0;
-    std::int64_t refits = 0;  ///< reservoir fits done
+    std::int64_t refits = 0;           ///< reservoir fits done
+    std::int64_t fit_outstanding = 0;  ///< 1: a fit was set up and not adopted yet
   };
   // The serialised fields, one list for every direction (wire::Writer, the validating dry run,
   // the loading pass): keeps writer and reader in step.
@@ -312,8 +331,8 @@ class OgpoeModel {
   void initial_hyperparameters(Expert& e, int n) const noexcept;
   Status initialise(int n, BatchReport& rep) noexcept;
   Status learn(int n, BatchReport& rep) noexcept;
-  void freeze_shared_hyperparameters() noexcept;
-  void fit_shared_hyperparameters() noexcept;
+  void freeze_shared_hyperparameters(BatchReport* rep) noexcept;
+  void request_hyper_fit(BatchReport* rep) noexcept;
   void offer_to_reservoir(int n) noexcept;
   int nearest_among(const Input& x, int count, double& d2) const noexcept;
   static int reservoir_capacity(const Config& c) noexcept {
@@ -527,10 +546,10 @@ template <int D, int M, int R, int K, int MaxBatch>
 Status OgpoeModel<D, M, R, K, MaxBatch>::learn(int n, BatchReport& rep) noexcept {
   if (cfg_.shared_hyper_after_samples > 0 && !hyper_frozen_ &&
       counters_.samples >= cfg_.shared_hyper_after_samples)
-    freeze_shared_hyperparameters();
+    freeze_shared_hyperparameters(&rep);
   else if (hyper_frozen_ && cfg_.shared_hyper_from_reservoir &&
-           counters_.samples >= counters_.next_refit)
-    fit_shared_hyperparameters();
+           counters_.samples >= counters_.next_refit && counters_.fit_outstanding == 0)
+    request_hyper_fit(&rep);
   const ExpertFitOptions& options = hyper_frozen_ ? frozen_fit_ : fit_;
   const int existing = dp_.count();
   // 1. Partition (eq. 7): means are fixed during the batch; new clusters start at their sample.
@@ -608,7 +627,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::learn(int n, BatchReport& rep) noexcept
 // installed in an expert at that expert's next update (until then its cache, which predicts,
 // stays consistent with the theta it was computed with).
 template <int D, int M, int R, int K, int MaxBatch>
-void OgpoeModel<D, M, R, K, MaxBatch>::freeze_shared_hyperparameters() noexcept {
+void OgpoeModel<D, M, R, K, MaxBatch>::freeze_shared_hyperparameters(BatchReport* rep) noexcept {
   int best = 0;
   for (int k = 1; k < dp_.count(); ++k)
     if (experts_[k].samples_seen > experts_[best].samples_seen) best = k;
@@ -618,13 +637,14 @@ void OgpoeModel<D, M, R, K, MaxBatch>::freeze_shared_hyperparameters() noexcept 
   frozen_fit_.max_iterations = cfg_.frozen_max_iterations;
   metric_ = inverse_squared_lengthscales(shared_hyper_);
   hyper_frozen_ = true;
-  if (cfg_.shared_hyper_from_reservoir) fit_shared_hyperparameters();
+  if (cfg_.shared_hyper_from_reservoir) request_hyper_fit(rep);
 }
 
 // Theta from the reservoir (docs/math.md 7, eqs. H1-H3): the exact GP's marginal likelihood on
-// the uniform sample of the stream, from two starts. A failed fit keeps the current theta.
+// the uniform sample of the stream, from two starts, set up in the caller's workspace; run here,
+// or by the caller when deferred. A failed fit keeps the current theta.
 template <int D, int M, int R, int K, int MaxBatch>
-void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
+void OgpoeModel<D, M, R, K, MaxBatch>::request_hyper_fit(BatchReport* rep) noexcept {
   counters_.next_refit = 2 * counters_.samples;
   if (cfg_.reservoir_refits >= 0 && ++counters_.refits > cfg_.reservoir_refits + 1) {
     counters_.next_refit = std::numeric_limits<std::int64_t>::max();
@@ -632,37 +652,50 @@ void OgpoeModel<D, M, R, K, MaxBatch>::fit_shared_hyperparameters() noexcept {
   }
   const int n = static_cast<int>(counters_.reservoir_fill);
   if (n < 2) return;
-  // The cold start: sf2 the sample's variance, l = sqrt(D) (a typical distance between standardised
-  // inputs), sn2 = sf2 / 100; the user's bounds, not the l <= 2 lambda cap (this theta describes
-  // the whole map).
+  // The bounds are the experts' (fit_): with lengthscale_bound_from_lambda the paper's
+  // l <= 2 lambda cap holds for this theta too, since the experts that use it model balls of
+  // radius lambda (an uncapped fit gives irrelevant inputs l in the hundreds; measured at 400 rows:
+  // real SARCOS tau 1 0.00137 capped against 0.00151, Panda tau 1 0.134 against 0.156;
+  // docs/results/robots.md). The cold start: sf2 the sample's variance, l = sqrt(D) (a typical
+  // distance between standardised inputs, at most the bound), sn2 = sf2 / 100; the warm start:
+  // the current shared theta.
+  ExpertFitOptions bounds = cfg_.fit;
+  bounds.lengthscale_upper = fit_.lengthscale_upper;
   const Eigen::Matrix<double, R, 1> mu = Yr_.leftCols(n).rowwise().mean();
   const double var = (Yr_.leftCols(n).colwise() - mu).squaredNorm() / (static_cast<double>(n) * R);
-  GpHyperparameters<D> theta;
+  GpHyperparameters<D> cold;
   const double sf2 =
       std::fmin(std::fmax(var, cfg_.fit.signal_variance_lower), cfg_.fit.signal_variance_upper);
-  theta.kernel.log_sf2 = std::log(sf2);
-  theta.kernel.log_ell.setConstant(0.5 * std::log(static_cast<double>(D)));
-  theta.log_sn2 = std::log(std::fmin(std::fmax(0.01 * sf2, cfg_.fit.noise_variance_lower),
-                                     cfg_.fit.noise_variance_upper));
-  // Two starts, the better NLML wins: the cold one, and the current shared theta (a cold start
-  // can end on the plateau where every lengthscale is far below the sample spacing and the
-  // gradient vanishes; a warm start alone walks the ARD lengthscales off to their bounds).
-  const int evals = cfg_.reservoir_fit_evaluations;
-  const auto loan = trainer_.lend_solver();
-  HyperFit& hyper_fit = *hyper_fit_;  // configure() and deserialize() checked it is attached
-  const bool cold_ok = hyper_fit.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, theta, loan.solver,
-                                     loan.x, loan.lower, loan.upper, evals) == Status::Ok;
-  const double cold = cold_ok ? hyper_fit.value() : std::numeric_limits<double>::infinity();
-  GpHyperparameters<D> warm = shared_hyper_;
-  const bool warm_ok = hyper_fit.fit(Xr_.data(), Yr_.data(), n, cfg_.fit, warm, loan.solver, loan.x,
-                                     loan.lower, loan.upper, evals) == Status::Ok;
-  if (warm_ok && hyper_fit.value() < cold) theta = warm;
-  if (!cold_ok && !warm_ok) {
-    ++counters_.failed_updates;
+  cold.kernel.log_sf2 = std::log(sf2);
+  cold.kernel.log_ell.setConstant(
+      std::log(std::fmin(std::sqrt(static_cast<double>(D)), bounds.lengthscale_upper)));
+  cold.log_sn2 = std::log(std::fmin(std::fmax(0.01 * sf2, cfg_.fit.noise_variance_lower),
+                                    cfg_.fit.noise_variance_upper));
+  HyperFit& job = *hyper_fit_;  // configure() and deserialize() checked it is attached
+  if (job.set_up(Xr_.data(), Yr_.data(), n, cold, shared_hyper_, bounds,
+                 cfg_.reservoir_fit_evaluations) != Status::Ok)
+    return;
+  counters_.fit_outstanding = 1;
+  if (cfg_.reservoir_fit_deferred) {
+    if (rep != nullptr) rep->hyper_fit_requested = true;
     return;
   }
-  shared_hyper_ = theta;
+  job.run();
+  adopt_hyper_fit();
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+Status OgpoeModel<D, M, R, K, MaxBatch>::adopt_hyper_fit() noexcept {
+  if (counters_.fit_outstanding == 0 || hyper_fit_ == nullptr || !hyper_fit_->done())
+    return Status::InvalidArgument;
+  counters_.fit_outstanding = 0;
+  if (hyper_fit_->status() != Status::Ok) {
+    ++counters_.failed_updates;
+    return hyper_fit_->status();
+  }
+  shared_hyper_ = hyper_fit_->result();
   metric_ = inverse_squared_lengthscales(shared_hyper_);
+  return Status::Ok;
 }
 
 // Algorithm R (Vitter 1985) over the scaled batch: after it, the reservoir is a uniform sample

@@ -140,6 +140,8 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
   v.f64(cfg.novelty_variance);
   v.i64(counters.refits);
   v.i32(cfg.reservoir_rows);
+  v.flag(cfg.reservoir_fit_deferred);
+  v.i64(counters.fit_outstanding);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -281,7 +283,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
       (hyper_frozen && !valid_fit(frozen)))
     return Status::CorruptData;
   if (counters.reservoir_fill > reservoir_capacity(cfg) ||
-      counters.reservoir_fill > counters.reservoir_seen)
+      counters.reservoir_fill > counters.reservoir_seen || counters.fit_outstanding > 1)
     return Status::CorruptData;
 
   // Load: the same fields again, now into the model (cannot fail: the bytes were just read).
@@ -291,6 +293,12 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   const int keep_nearest = cfg_.fusion_nearest;
   visit_scalars(load, cfg_, fit_, frozen_fit_, shared_hyper_, hyper_frozen_, counters_);
   visit_clusters(load, count, reservoir_capacity(cfg));
+  if (counters_.fit_outstanding != 0) {
+    // The job lived in the writer's workspace, not in the blob: request it again at the next batch.
+    counters_.fit_outstanding = 0;
+    counters_.next_refit = counters_.samples;
+    if (counters_.refits > 0) --counters_.refits;
+  }
   cfg_.mean_function = keep_mean;
   cfg_.snapshot_mean_function = keep_snapshot_mean;
   cfg_.fusion_nearest = keep_nearest;

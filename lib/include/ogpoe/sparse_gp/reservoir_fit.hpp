@@ -1,0 +1,85 @@
+// The reservoir fit of the shared theta as a job (docs/model.md, "Shared hyperparameters from a
+// reservoir"; docs/math.md 7, eqs. H1-H3). The model copies the reservoir sample, the two starts
+// and the bounds in (OgpoeModel::add_batch), run() fits theta by the exact GP's marginal likelihood
+// (exact_hyper_fit.hpp), and the model adopts the result (OgpoeModel::adopt_hyper_fit). run()
+// touches nothing but this object, so a caller may run it on another thread while the model goes
+// on learning (OgpoeConfig::reservoir_fit_deferred): the fit's O(n^3) work, about a second at 400
+// rows and D = 21, leaves the update path. The object is the caller's: its two n x n arrays (2.6 MB
+// at n = 400) are not part of every model.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+
+#include "ogpoe/lbfgsb.hpp"
+#include "ogpoe/sparse_gp/exact_hyper_fit.hpp"
+#include "ogpoe/sparse_gp/types.hpp"
+#include "ogpoe/status.hpp"
+
+namespace ogpoe {
+
+/// N: the most rows; NOpt: the solver's size, any NOpt >= D + 2 (the model uses its expert
+/// trainer's, so that no further L-BFGS-B size is compiled; the extra coordinates stay at 0).
+template <int D, int R, int N, int NOpt>
+class ReservoirFit {
+ public:
+  static_assert(NOpt >= D + 2, "the solver needs room for theta");
+
+  /// Sets a job up (the model's part): n rows of X (D x n) and Y (R x n), column-major; both
+  /// starts; the bounds; NLML evaluations per start. InvalidArgument for n outside [2, N].
+  Status set_up(const double* X, const double* Y, int n, const GpHyperparameters<D>& cold,
+                const GpHyperparameters<D>& warm, const ExpertFitOptions& bounds,
+                int evaluations) noexcept {
+    done_ = false;
+    if (n < 2 || n > N || X == nullptr || Y == nullptr) return Status::InvalidArgument;
+    for (int i = 0; i < n * D; ++i) X_.data()[i] = X[i];
+    for (int i = 0; i < n * R; ++i) Y_.data()[i] = Y[i];
+    n_ = n;
+    cold_ = cold;
+    warm_ = warm;
+    bounds_ = bounds;
+    evaluations_ = evaluations;
+    return Status::Ok;
+  }
+
+  /// Fits from both starts; the lower NLML wins (a cold start can end on the plateau where every
+  /// lengthscale is far below the sample spacing; a warm start alone walks the ARD lengthscales
+  /// off to their bounds over the refits). OptimizerFailed when neither start gave a finite NLML.
+  Status run() noexcept {
+    GpHyperparameters<D> cold = cold_, warm = warm_;
+    const bool cold_ok = fit_.fit(X_.data(), Y_.data(), n_, bounds_, cold, solver_, x_, lower_,
+                                  upper_, evaluations_) == Status::Ok;
+    const double cold_value = cold_ok ? fit_.value() : std::numeric_limits<double>::infinity();
+    const bool warm_ok = fit_.fit(X_.data(), Y_.data(), n_, bounds_, warm, solver_, x_, lower_,
+                                  upper_, evaluations_) == Status::Ok;
+    if (!cold_ok && !warm_ok) {
+      status_ = Status::OptimizerFailed;
+    } else {
+      result_ = warm_ok && fit_.value() < cold_value ? warm : cold;
+      status_ = Status::Ok;
+    }
+    done_ = true;
+    return status_;
+  }
+
+  /// True once run() has finished the job set up last.
+  bool done() const noexcept { return done_; }
+  Status status() const noexcept { return status_; }
+  const GpHyperparameters<D>& result() const noexcept { return result_; }
+  int rows() const noexcept { return n_; }
+
+ private:
+  Eigen::Matrix<double, D, N> X_ = Eigen::Matrix<double, D, N>::Zero();
+  Eigen::Matrix<double, R, N> Y_ = Eigen::Matrix<double, R, N>::Zero();
+  int n_ = 0;
+  int evaluations_ = 0;
+  GpHyperparameters<D> cold_, warm_, result_;
+  ExpertFitOptions bounds_;
+  Status status_ = Status::Ok;
+  bool done_ = false;
+  ExactHyperFit<D, R, N> fit_;
+  Lbfgsb<NOpt> solver_;
+  Eigen::Matrix<double, NOpt, 1> x_, lower_, upper_;
+};
+
+}  // namespace ogpoe
