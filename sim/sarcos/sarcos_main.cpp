@@ -59,6 +59,7 @@ const char* kUsage =
     "            shared (lambda 2, theta shared and frozen after 1,000 samples, gPoE of 3 "
     "nearest),\n"
     "            robust (shared, lambda 1.5, capacity policy grow, novelty splits 0.1),\n"
+    "            reservoir (robust, theta from a 400-row reservoir, fit deferred, no L-BFGS-B),\n"
     "            coarse (lambda 5, no l cap), noellcap, prior, sqrule,\n"
     "            lambdaX.Y (the paper's variant with lambda X.Y); modifiers joined by '+':\n"
     "            nearN warmN fzitN calN orcN freeze fixz itN priorS noellcap lamX mN\n"
@@ -270,6 +271,9 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
     o.fusion_nearest = 3;
   } else if (v == "robust") {
     o = robust_options();  // issue 14 (docs/results/robots.md)
+    o.name = spec;
+  } else if (v == "reservoir") {
+    o = reservoir_options();  // issue 14 (docs/results/robots.md)
     o.name = spec;
   } else if (v == "noellcap") {
     o.ell_bound_from_lambda = false;

@@ -99,6 +99,19 @@ inline StreamOptions robust_options(double lambda = 1.5) {
   return o;
 }
 
+/// Issue 14's `reservoir` configuration (docs/results/robots.md): `robust` whose shared theta comes
+/// only from exact fits on a 400-row reservoir of the stream (l <= 2 lambda, at 1,000 samples and
+/// each doubling), deferred off the update path, and closed-form expert updates (no L-BFGS-B).
+inline StreamOptions reservoir_options(double lambda = 1.5) {
+  StreamOptions o = robust_options(lambda);
+  o.name = "reservoir";
+  o.reservoir = true;
+  o.reservoir_rows = 400;
+  o.reservoir_deferred = true;
+  o.max_iterations = 0;
+  return o;
+}
+
 struct Scores {
   std::vector<double> rmse_all, nmse_all, rmse_held, nmse_held;
   /// Negative log predictive density per test row (nats, data units; empty without variances).

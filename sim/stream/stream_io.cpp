@@ -45,11 +45,13 @@ const char* stream_usage() {
          "                    [--shared-after W] [--frozen-iter I] [--fusion-nearest N]\n"
          "                    [--capacity-policy nearest|grow] [--lambda-lengthscales L]\n"
          "                    [--hyper-from-reservoir] [--reservoir-rows N] [--novelty V]\n"
-         "                    [--config paper|robust]\n"
+         "                    [--defer-fit] [--config paper|robust|reservoir]\n"
          "                    [--forgetting G] [--greedy-z]\n"
          "  --config robust: lambda 1.5 (standardised units) unless --lambda is given, theta\n"
          "  shared after 1000 samples, fusion over the 3 nearest experts, capacity policy grow,\n"
-         "  novelty splits at 0.1 (docs/stream.md); paper (default): the flags as given.\n"
+         "  novelty splits at 0.1 (docs/stream.md); reservoir: robust with\n"
+         "  --hyper-from-reservoir --reservoir-rows 400 --defer-fit --max-iter 0 unless given;\n"
+         "  paper (default): the flags as given.\n"
          "Learns online from the training CSV (file order, batches of B after the first N\n"
          "initialising rows) and evaluates on the test CSV. Prints one JSON object on the last\n"
          "line of stdout; progress goes to stderr. The algorithm is deterministic: --seed is\n"
@@ -150,8 +152,8 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
     } else if (k == "--config") {
       if (!value(v)) return false;
       a.config = v;
-      if (a.config != "paper" && a.config != "robust") {
-        error = "--config takes paper or robust; got '" + a.config + "'";
+      if (a.config != "paper" && a.config != "robust" && a.config != "reservoir") {
+        error = "--config takes paper, robust or reservoir; got '" + a.config + "'";
         return false;
       }
     } else if (k == "--greedy-z") {
@@ -164,6 +166,8 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
       }
     } else if (k == "--hyper-from-reservoir") {
       a.hyper_from_reservoir = true;
+    } else if (k == "--defer-fit") {
+      a.defer_fit = true;
     } else if (k == "--reservoir-rows") {
       if (!value(v)) return false;
       if (!parse_int(v, a.reservoir_rows) || a.reservoir_rows < 2 || a.reservoir_rows > 400) {
@@ -230,13 +234,21 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
     error = "--train and --test are required";
     return false;
   }
-  if (a.config == "robust") {  // the values of sarcos::robust_options (sim/sarcos/sarcos_run.hpp)
+  if (a.config == "robust" || a.config == "reservoir") {
+    // The values of sarcos::robust_options / reservoir_options (sim/sarcos/sarcos_run.hpp).
     if (!(a.lambda > 0.0)) a.lambda = 1.5;
     if (a.shared_after == 0) a.shared_after = 1000;
     if (a.fusion_nearest == 0) a.fusion_nearest = 3;
     if (a.novelty == 0.0) a.novelty = 0.1;
     a.grow_radius = true;
   }
+  if (a.config == "reservoir") {
+    a.hyper_from_reservoir = true;
+    a.defer_fit = true;
+    if (a.reservoir_rows == 0) a.reservoir_rows = 400;
+    if (a.max_iter < 0) a.max_iter = 0;
+  }
+  if (a.reservoir_rows == 0) a.reservoir_rows = 100;
   if (a.dim < 1 || a.M < 1 || a.batch < 1 || !(a.lambda > 0.0)) {
     error = "--dim, --M, --batch (positive integers) and --lambda (positive) are required";
     return false;

@@ -90,6 +90,7 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   cfg.lambda_lengthscales = a.lambda_lengthscales;
   cfg.shared_hyper_from_reservoir = a.hyper_from_reservoir;
   cfg.reservoir_rows = a.reservoir_rows;
+  cfg.reservoir_fit_deferred = a.defer_fit;
   std::unique_ptr<typename Model::HyperFit> hyper_fit;  // the reservoir fit's workspace
   if (a.hyper_from_reservoir) {
     hyper_fit = std::make_unique<typename Model::HyperFit>();
@@ -165,6 +166,12 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
     const ogpoe::Status st = model->add_batch(&data.train_x[static_cast<std::size_t>(pos * D)],
                                               &ys[static_cast<std::size_t>(pos * R)], b, &rep);
     update_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - s).count());
+    // A deferred reservoir fit (--defer-fit) runs here, outside the update's time, and is adopted
+    // before the next batch: deterministic, as a robot's fit thread is not.
+    if (rep.hyper_fit_requested && hyper_fit) {
+      hyper_fit->run();
+      model->adopt_hyper_fit();
+    }
     if (st == ogpoe::Status::NonFiniteInput || st == ogpoe::Status::InvalidArgument) ++rejected;
     free_energy.push_back(rep.free_energy);
     if (pos == 0) hyper_first = first_hyper();

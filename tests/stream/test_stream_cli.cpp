@@ -179,12 +179,31 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
           " --lambda 0.5 --capacity-policy grow --novelty 0.2 --lambda-lengthscales 2 "
           "--hyper-from-reservoir --shared-after 100 --forgetting 0.999 --greedy-z");
   EXPECT_EQ(r.status, 0) << r.err_tail;
+  // --config reservoir: the deferred 400-row fit (its fits need W = 1,000 samples; the toy has
+  // 500, so --shared-after 100 makes them run at 100, 200 and 400). The toy is sorted in x, which
+  // this configuration does not suit: experts opened under the first fit's theta (fitted on the
+  // tails, sf2 0.011) never see data again (measured RMSE 0.304 against robust's 0.055,
+  // docs/results/robots.md). A regression bound only.
+  r = run(base + " --config reservoir --shared-after 100");
+  ASSERT_EQ(r.status, 0) << r.err_tail;
+  out = r.out;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  const std::string res =
+      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  EXPECT_EQ(json_number(res, "capacity_hits"), 0) << res;
+  EXPECT_LT(json_number(res, "rmse"), 0.35) << res;
+  r = run(base +
+          " --lambda 0.5 --hyper-from-reservoir --shared-after 100 --reservoir-rows 2 "
+          "--defer-fit --max-iter 0");
+  EXPECT_EQ(r.status, 0) << r.err_tail;
   r = run(base);  // the paper's configuration still needs --lambda
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err_tail.find("--lambda"), std::string::npos) << r.err_tail;
-  for (const char* bad : {" --config fast", " --lambda 0.5 --capacity-policy merge",
-                          " --lambda 0.5 --novelty 1.5", " --lambda 0.5 --lambda-lengthscales -1",
-                          " --lambda 0.5 --forgetting 0", " --lambda 0.5 --forgetting 1.5"}) {
+  for (const char* bad :
+       {" --config fast", " --lambda 0.5 --capacity-policy merge", " --lambda 0.5 --novelty 1.5",
+        " --lambda 0.5 --lambda-lengthscales -1", " --lambda 0.5 --forgetting 0",
+        " --lambda 0.5 --forgetting 1.5", " --config reservoir --reservoir-rows 1",
+        " --config reservoir --reservoir-rows 401"}) {
     r = run(base + bad);
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_FALSE(r.err_tail.empty()) << bad;
