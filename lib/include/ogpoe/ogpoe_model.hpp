@@ -654,11 +654,12 @@ void OgpoeModel<D, M, R, K, MaxBatch>::request_hyper_fit(BatchReport* rep) noexc
   if (n < 2) return;
   // The bounds are the experts' (fit_): with lengthscale_bound_from_lambda the paper's
   // l <= 2 lambda cap holds for this theta too, since the experts that use it model balls of
-  // radius lambda (an uncapped fit gives irrelevant inputs l in the hundreds; measured at 400 rows:
-  // real SARCOS tau 1 0.00137 capped against 0.00151, Panda tau 1 0.134 against 0.156;
-  // docs/results/robots.md). The cold start: sf2 the sample's variance, l = sqrt(D) (a typical
-  // distance between standardised inputs, at most the bound), sn2 = sf2 / 100; the warm start:
-  // the current shared theta.
+  // radius lambda (an uncapped fit gives irrelevant inputs l in the hundreds). Measured at 400 rows
+  // it is a trade: every tau 1 gains (real SARCOS 0.00137 capped against 0.00151, payload 0.076
+  // against 0.123), every tau 4 loses (Panda 0.087 against 0.056), and no set is then worse than
+  // `robust` by more than 11 % (docs/results/robots.md). The cold start: sf2 the sample's variance,
+  // l = sqrt(D) (a typical distance between standardised inputs, at most the bound), sn2 = sf2 /
+  // 100; the warm start: the current shared theta.
   ExpertFitOptions bounds = cfg_.fit;
   bounds.lengthscale_upper = fit_.lengthscale_upper;
   const Eigen::Matrix<double, R, 1> mu = Yr_.leftCols(n).rowwise().mean();
