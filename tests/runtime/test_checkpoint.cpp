@@ -17,6 +17,7 @@
 #include "ogpoe/runtime/checkpoint.hpp"
 #include "ogpoe/runtime/rls_learner.hpp"
 #include "ogpoe/runtime/worker.hpp"
+#include "scratch_paths.hpp"
 
 namespace ogpoe::runtime {
 namespace {
@@ -24,10 +25,7 @@ namespace {
 using Learner = RlsLearner<6, 3>;
 
 std::string fresh_dir(const std::string& name) {
-  const std::string d =
-      ::testing::TempDir() + "ogpoe_ckpt_" + name + "_" + std::to_string(getpid());
-  std::system(("rm -rf '" + d + "'").c_str());
-  return d;
+  return ::ogpoe::test::scratch_path("ogpoe_ckpt_" + name);
 }
 
 std::vector<std::uint8_t> payload_of(const Learner& l) {

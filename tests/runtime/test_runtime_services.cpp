@@ -17,6 +17,7 @@
 #include "ogpoe/runtime/operator_link.hpp"
 #include "ogpoe/runtime/runtime.hpp"
 #include "runtime_fixture.hpp"
+#include "scratch_paths.hpp"
 
 namespace ogpoe::runtime {
 namespace {
@@ -28,7 +29,7 @@ using test::TestSnapshot;
 const double kHome[8] = {};
 
 std::string temp(const std::string& name) {
-  return ::testing::TempDir() + "ogpoe_svc_" + std::to_string(getpid()) + "_" + name;
+  return ::ogpoe::test::scratch_path("ogpoe_svc_" + name);
 }
 
 std::string slurp(std::FILE* f) {

@@ -18,6 +18,7 @@
 #include "ogpoe/runtime/runtime.hpp"
 #include "ogpoe/runtime/worker.hpp"
 #include "runtime_fixture.hpp"
+#include "scratch_paths.hpp"
 
 namespace ogpoe::runtime {
 namespace {
@@ -123,8 +124,7 @@ TEST(Runtime, RefusesBatchesAboveTheLearnersCapacity) {
 // Issue 15, item 4: a checkpoint that throws (std::bad_alloc) is a counted failure on the
 // trainer thread, not a std::terminate of the process.
 TEST(TrainingWorker, ACheckpointThatThrowsIsACountedFailure) {
-  const std::string dir = ::testing::TempDir() + "ogpoe_worker_ckpt_" + std::to_string(getpid());
-  std::system(("rm -rf '" + dir + "'").c_str());
+  const std::string dir = ::ogpoe::test::scratch_path("ogpoe_worker_ckpt");
   CheckpointStore store(dir, 2);
   ASSERT_TRUE(store.prepare());
   Rig rig(&store);
