@@ -6,7 +6,16 @@ target_link_libraries(ogpoe_test_lbfgsb_sizes PUBLIC ogpoe::lib ogpoe::shapes)
 target_compile_definitions(ogpoe_test_lbfgsb_sizes PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 ogpoe_apply_warnings(ogpoe_test_lbfgsb_sizes)
 
-ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_lbfgsb_sizes)
+# The tests' one trainer shape that lib/ does not ship, compiled once in two halves
+# (support/toy_exact_capacity.hpp).
+add_library(ogpoe_test_shapes STATIC ../support/toy_exact_capacity_bound.cpp
+                                     ../support/toy_exact_capacity_trainer.cpp)
+target_include_directories(ogpoe_test_shapes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(ogpoe_test_shapes PUBLIC ogpoe::lib ogpoe::shapes)
+target_compile_definitions(ogpoe_test_shapes PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+ogpoe_apply_warnings(ogpoe_test_shapes)
+
+ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_lbfgsb_sizes ogpoe_test_shapes)
 # Toy regression bound: measured median of seeds 0-9 is 0.0399 (docs/results/toy.md), plus margin.
 target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.050)
 

@@ -14,6 +14,7 @@
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
 #include "ogpoe/sparse_gp/predictor.hpp"
 #include "ogpoe/toy/sinc.hpp"
+#include "toy_exact_capacity.hpp"
 
 namespace {
 
@@ -137,7 +138,7 @@ TEST(ExpertTrainer, SmallBatchInALargeCapacityEqualsAnExactCapacityTrainer) {
               1e-8 * (1.0 + g_exact.Z.cwiseAbs().maxCoeff()));
   }
   static Trainer big;
-  static ogpoe::ExpertTrainer<1, kM, 1, 20> exact;  // the one shape of this file not precompiled
+  static ogpoe::ExpertTrainer<1, kM, 1, 20> exact;  // compiled in tests/support (not shipped)
   Expert a, b;
   a.hyper.kernel.log_ell(0) = b.hyper.kernel.log_ell(0) = std::log(0.5);
   a.hyper.log_sn2 = b.hyper.log_sn2 = std::log(0.1);
