@@ -15,7 +15,16 @@ target_link_libraries(ogpoe_test_shapes PUBLIC ogpoe::lib ogpoe::shapes)
 target_compile_definitions(ogpoe_test_shapes PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 ogpoe_apply_warnings(ogpoe_test_shapes)
 
-ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_lbfgsb_sizes ogpoe_test_shapes)
+# Dense references compiled once, apart from the tests that use them (their eigen solvers are
+# most of such a test's compile).
+add_library(ogpoe_test_reference STATIC ../support/online_evidence_reference.cpp)
+target_include_directories(ogpoe_test_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(ogpoe_test_reference PUBLIC ogpoe::lib)  # Eigen
+target_compile_definitions(ogpoe_test_reference PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+ogpoe_apply_warnings(ogpoe_test_reference)
+
+ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_lbfgsb_sizes ogpoe_test_shapes
+                    ogpoe_test_reference)
 # Toy regression bound: measured median of seeds 0-9 is 0.0399 (docs/results/toy.md), plus margin.
 target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.050)
 

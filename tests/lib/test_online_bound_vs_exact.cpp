@@ -14,7 +14,7 @@
 // exceeds it only at zero jitter with duplicated inducing inputs (cond(K_bb) > 1e18: round-off).
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,19 +25,19 @@
 #include "ogpoe/shapes/2x20x1x200.hpp"
 #include "ogpoe/shapes/3x20x1x200.hpp"
 #include "ogpoe/sparse_gp/online_bound.hpp"
+#include "online_evidence_reference.hpp"
 
 namespace {
 
 using ogpoe::GpHyperparameters;
 using ogpoe::OnlineBound;
-using LMat = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
-using LVec = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
 
 // log Z_approx of p(f) t(f(Z_a)) p(y | f) for one output, R = 1. With Lambda = blockdiag(P_a,
 // I / sn2) and eta = [H_a; y / sn2]:
 //   log Z = C_a - n/2 log(2 pi sn2) - |y|^2 / (2 sn2) - 1/2 log|I + S K S|
 //           + 1/2 eta' (K^-1 + Lambda)^-1 eta,   S = Lambda^(1/2),
-// (K^-1 + Lambda)^-1 = K - K S (I + S K S)^-1 S K, so K need not be invertible.
+// (K^-1 + Lambda)^-1 = K - K S (I + S K S)^-1 S K, so K need not be invertible. The kernel matrix
+// is built here; the dense long-double algebra is compiled once (online_evidence_reference.cpp).
 template <int D, int M>
 long double exact_log_evidence(const GpHyperparameters<D>& h, const Eigen::Matrix<double, D, M>& Za,
                                const Eigen::Matrix<double, M, M>& Pa,
@@ -46,35 +46,16 @@ long double exact_log_evidence(const GpHyperparameters<D>& h, const Eigen::Matri
   const Eigen::Index n = X.cols(), N = M + n;
   Eigen::MatrixXd pts(D, N);
   pts << Za, X;
-  LMat K(N, N);
+  Eigen::MatrixXd K(N, N);
   for (Eigen::Index i = 0; i < N; ++i)
     for (Eigen::Index j = 0; j < N; ++j)
-      K(i, j) = static_cast<long double>(h.kernel(Eigen::Matrix<double, D, 1>(pts.col(i)),
-                                                  Eigen::Matrix<double, D, 1>(pts.col(j))));
-  const long double sn2 = static_cast<long double>(h.noise_variance());
-  // S = Lambda^(1/2): symmetric square root of P_a (round-off negatives clamped), then 1/sn.
-  const LMat PaL = Pa.template cast<long double>();
-  Eigen::SelfAdjointEigenSolver<LMat> es(0.5L * (PaL + PaL.transpose()));
-  const LVec ev = es.eigenvalues().cwiseMax(0.0L).cwiseSqrt();
-  LMat S = LMat::Zero(N, N);
-  S.topLeftCorner(M, M) = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
-  S.bottomRightCorner(n, n).diagonal().setConstant(1.0L / std::sqrt(sn2));
-  LVec eta(N);
-  eta.head(M) = Ha.template cast<long double>();
-  eta.tail(n) = y.cast<long double>() / sn2;
-  const LMat B = LMat::Identity(N, N) + S * K * S;
-  const Eigen::LLT<LMat> llt(B);
-  EXPECT_EQ(llt.info(), Eigen::Success);
-  const LMat L = llt.matrixL();
-  const LVec Ke = K * eta;
-  const LVec w = L.triangularView<Eigen::Lower>().solve(S * Ke);
-  const long double quad = eta.dot(Ke) - w.squaredNorm();
-  const long double logdet = 2.0L * L.diagonal().array().log().sum();
-  const long double yy = y.cast<long double>().squaredNorm();
-  const long double kLog2Pi = 1.8378770664093454836L;
-  return static_cast<long double>(Ca) -
-         0.5L * static_cast<long double>(n) * (kLog2Pi + std::log(sn2)) - 0.5L * yy / sn2 -
-         0.5L * logdet + 0.5L * quad;
+      K(i, j) = h.kernel(Eigen::Matrix<double, D, 1>(pts.col(i)),
+                         Eigen::Matrix<double, D, 1>(pts.col(j)));
+  bool factorised = false;
+  const long double logZ = ogpoe::test::exact_online_log_evidence(
+      K, Eigen::MatrixXd(Pa), Eigen::VectorXd(Ha), Ca, y, h.noise_variance(), factorised);
+  EXPECT_TRUE(factorised) << "I + S K S is not positive definite";
+  return logZ;
 }
 
 enum class Draw { Uniform, NearOld, NearData, Mixed, NearDuplicates, Collapsed };
@@ -153,8 +134,7 @@ double condition_number(const GpHyperparameters<D>& h, const Eigen::Matrix<doubl
       K(i, j) =
           h.kernel(Eigen::Matrix<double, D, 1>(b.col(i)), Eigen::Matrix<double, D, 1>(b.col(j)));
   K.diagonal().array() += eps * h.kernel.signal_variance();
-  const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(K).eigenvalues();
-  return ev(M - 1) / std::fmax(ev(0), 1e-300);
+  return ogpoe::test::symmetric_condition_number(K);
 }
 
 std::string sci(double v) {
