@@ -37,20 +37,20 @@ struct DenseQuadratic {
 };
 
 /// Random SPD matrix with eigenvalues in [lambda_min, lambda_max], a random linear term, and a
-/// random box: each side finite with probability 0.7, a few variables fixed.
+/// random box: each side finite with probability 0.7, a few variables fixed. The dense algebra of
+/// the references (QR here, LLT below) is dynamic-size: one instantiation serves every N.
 template <int N>
 void random_problem(std::mt19937& rng, DenseQuadratic<N>& q, Vec<N>& lo, Vec<N>& up, Vec<N>& x0,
                     double lambda_min, double lambda_max) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::Matrix<double, N, N> G;
-  for (int i = 0; i < G.size(); ++i) G(i) = normal(rng);
-  const Eigen::Matrix<double, N, N> Q =
-      Eigen::HouseholderQR<Eigen::Matrix<double, N, N>>(G).householderQ();
-  Vec<N> lambda;
+  Eigen::MatrixXd G(N, N);
+  for (Eigen::Index i = 0; i < G.size(); ++i) G(i) = normal(rng);
+  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
+  Eigen::VectorXd lambda(N);
   for (int i = 0; i < N; ++i) lambda(i) = lambda_min * std::pow(lambda_max / lambda_min, unit(rng));
-  q.A = Q * lambda.asDiagonal() * Q.transpose();
-  q.A = 0.5 * (q.A + q.A.transpose()).eval();
+  const Eigen::MatrixXd A = Q * lambda.asDiagonal() * Q.transpose();
+  q.A = 0.5 * (A + A.transpose());
   for (int i = 0; i < N; ++i) q.b(i) = 3.0 * normal(rng);
   for (int i = 0; i < N; ++i) {
     const double centre = normal(rng);
@@ -85,8 +85,8 @@ Vec<N> exact_by_enumeration(const DenseQuadratic<N>& q, const Vec<N>& lo, const 
     Vec<N> x = Vec<N>::Zero();
     for (int i = 0; i < N; ++i)
       if (states[i] != 0) x(i) = states[i] == 1 ? lo(i) : up(i);
-    Eigen::Matrix<double, N, N> K = q.A;
-    Vec<N> rhs = q.b - q.A * x;
+    Eigen::MatrixXd K = q.A;
+    Eigen::VectorXd rhs = q.b - q.A * x;
     for (int i = 0; i < N; ++i) {
       if (states[i] == 0) continue;
       K.row(i).setZero();
@@ -94,7 +94,7 @@ Vec<N> exact_by_enumeration(const DenseQuadratic<N>& q, const Vec<N>& lo, const 
       K(i, i) = 1.0;
       rhs(i) = 0.0;
     }
-    const Vec<N> xf = K.llt().solve(rhs);
+    const Eigen::VectorXd xf = K.llt().solve(rhs);
     for (int i = 0; i < N; ++i)
       if (states[i] == 0) x(i) = xf(i);
     // KKT residual: feasibility of free variables and the sign of the multipliers g_i.
@@ -172,11 +172,11 @@ TEST(LbfgsbProperties, DefaultTolerancesGiveOneInAMillionOnLargerRandomQuadratic
     tight.max_iterations = 5000;
     tight.max_evaluations = 10000;
     solver->minimize(*q, xt, lo, up, tight);
-    Eigen::Matrix<double, N, N> K = q->A;
+    Eigen::MatrixXd K = q->A;
     Vec<N> xa = Vec<N>::Zero();
     for (int i = 0; i < N; ++i)
       if (xt(i) == lo(i) || xt(i) == up(i)) xa(i) = xt(i);
-    Vec<N> rhs = q->b - q->A * xa;
+    Eigen::VectorXd rhs = q->b - q->A * xa;
     for (int i = 0; i < N; ++i) {
       if (xa(i) == 0.0 && !(xt(i) == lo(i) || xt(i) == up(i))) continue;
       K.row(i).setZero();
@@ -184,7 +184,8 @@ TEST(LbfgsbProperties, DefaultTolerancesGiveOneInAMillionOnLargerRandomQuadratic
       K(i, i) = 1.0;
       rhs(i) = xa(i);
     }
-    const Vec<N> xstar = K.llt().solve(rhs);
+    const Eigen::VectorXd xs = K.llt().solve(rhs);
+    const Vec<N> xstar = xs;
     Vec<N> g;
     const double fstar = (*q)(xstar, g);
     for (int i = 0; i < N; ++i) {
