@@ -9,6 +9,20 @@
 
 namespace {
 
+// y against Eigen's product of the same A (rows x cols, column-major) and x. Dynamic-size: one
+// instantiation of the reference serves every shape (the shapes are gemv_registers'). Rounding
+// only: each entry is a sum of cols products, bounded by |A||x| row-wise.
+void expect_equals_eigens_product(const double* A, const double* x, const double* y, int rows,
+                                  int cols, unsigned seed) {
+  const Eigen::Map<const Eigen::MatrixXd> a(A, rows, cols);
+  const Eigen::Map<const Eigen::VectorXd> v(x, cols);
+  const Eigen::VectorXd ref = a * v;
+  const Eigen::VectorXd scale = a.cwiseAbs() * v.cwiseAbs();
+  for (int r = 0; r < rows; ++r)
+    ASSERT_NEAR(y[r], ref(r), 4.0 * cols * 1.2e-16 * scale(r) + 1e-300)
+        << rows << "x" << cols << " seed " << seed << " row " << r;
+}
+
 template <int Rows, int Cols>
 void check_shape(unsigned seeds) {
   std::mt19937 rng(Rows * 131u + Cols);
@@ -21,12 +35,8 @@ void check_shape(unsigned seeds) {
     Eigen::Matrix<double, Rows, 1> y;
     y.setConstant(1e300);  // every entry must be written
     ogpoe::gemv_registers<Rows, Cols>(A.data(), x.data(), y.data());
-    const Eigen::Matrix<double, Rows, 1> ref = A * x;
-    // Rounding only: each entry is a sum of Cols products, bounded by |A||x| row-wise.
-    const Eigen::Matrix<double, Rows, 1> scale = A.cwiseAbs() * x.cwiseAbs();
-    for (int r = 0; r < Rows; ++r)
-      ASSERT_NEAR(y(r), ref(r), 4.0 * Cols * 1.2e-16 * scale(r) + 1e-300)
-          << Rows << "x" << Cols << " seed " << s << " row " << r;
+    ASSERT_NO_FATAL_FAILURE(
+        expect_equals_eigens_product(A.data(), x.data(), y.data(), Rows, Cols, s));
   }
 }
 
