@@ -9,6 +9,7 @@
 #include <string>
 
 #include "ogpoe/toy/sinc.hpp"
+#include "scratch_paths.hpp"
 
 namespace {
 
@@ -18,7 +19,9 @@ struct ToolRun {
 };
 
 ToolRun run(const std::string& args) {
-  const std::string err_file = testing::TempDir() + "stream_err.txt";
+  // Per process: ctest runs these tests as separate processes side by side, and a shared file let
+  // one test read another's stderr (seen once as a missing "cannot open").
+  static const std::string err_file = ::ogpoe::test::scratch_path("stream_err.txt");
   const std::string cmd = std::string(OGPOE_STREAM_EXE) + " " + args + " 2>" + err_file;
   ToolRun r{};
   FILE* p = popen(cmd.c_str(), "r");
@@ -33,7 +36,7 @@ ToolRun run(const std::string& args) {
 }
 
 std::string write_toy(const std::string& name, bool train) {
-  const std::string path = testing::TempDir() + name;
+  const std::string path = ::ogpoe::test::scratch_path(name);
   std::ofstream f(path);
   const ogpoe::toy::SincStream s(0);
   if (train) {
@@ -58,7 +61,7 @@ double json_number(const std::string& json, const std::string& key) {
 TEST(StreamCli, LearnsTheToyAndPrintsOneJsonLine) {
   const std::string train = write_toy("toy_train.csv", true),
                     test = write_toy("toy_test.csv", false);
-  const std::string pred = testing::TempDir() + "toy_pred.csv";
+  const std::string pred = ::ogpoe::test::scratch_path("toy_pred.csv");
   const ToolRun r =
       run("--train " + train + " --test " + test +
           " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --standardize --prequential"
@@ -129,9 +132,9 @@ TEST(StreamCli, DiffcheckFieldsAndOptions) {
 
 TEST(StreamCli, BadInputsExitWithOneClearLine) {
   const std::string test = write_toy("toy_test2.csv", false);
-  const std::string ragged = testing::TempDir() + "ragged.csv";
+  const std::string ragged = ::ogpoe::test::scratch_path("ragged.csv");
   std::ofstream(ragged) << "1,2\n3,4\n5\n";
-  const std::string text = testing::TempDir() + "text.csv";
+  const std::string text = ::ogpoe::test::scratch_path("text.csv");
   std::ofstream(text) << "1,2\n3,abc\n";
   const std::string base = " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 2 --test " + test;
   ToolRun r = run("--train /nonexistent.csv" + base);
@@ -144,7 +147,7 @@ TEST(StreamCli, BadInputsExitWithOneClearLine) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err_tail.find(":2: non-numeric field"), std::string::npos) << r.err_tail;
   // strtod reads "nan" and "inf": they are refused at the reader, not passed to the model.
-  const std::string nan = testing::TempDir() + "nan.csv";
+  const std::string nan = ::ogpoe::test::scratch_path("nan.csv");
   std::ofstream(nan) << "1,2\n3,4\nnan,1\n";
   r = run("--train " + nan + base);
   EXPECT_EQ(r.status, 2);
