@@ -24,12 +24,28 @@ done
 mkdir -p "$S"
 
 # The guest: 2 vCPUs (the RT loop's CPU and the rest), more memory for the locked models.
-OGPOE_HIL_SMP=2 OGPOE_HIL_MEMORY=1G \
-OGPOE_HIL_QEMU_TIMEOUT_S="${OGPOE_HIL_QEMU_TIMEOUT_S:-900}" \
-OGPOE_HIL_GUEST_TIMEOUT_S="${OGPOE_HIL_GUEST_TIMEOUT_S:-840}" \
-  bash "$here/run.sh" --scratch "$S" --steps "$STEPS" "${args[@]}" | tee "$S/hil.log"
-rc=${PIPESTATUS[0]}
+guest() {
+  OGPOE_HIL_SMP=2 OGPOE_HIL_MEMORY=1G \
+  OGPOE_HIL_QEMU_TIMEOUT_S="${OGPOE_HIL_QEMU_TIMEOUT_S:-900}" \
+  OGPOE_HIL_GUEST_TIMEOUT_S="${OGPOE_HIL_GUEST_TIMEOUT_S:-840}" \
+    bash "$here/run.sh" --scratch "$S" --steps "$STEPS" "${args[@]}" | tee "$S/hil.log"
+  return "${PIPESTATUS[0]}"
+}
+guest
+rc=$?
 [ "$rc" -eq 77 ] && exit 77
+# Under TCG the guest's 1 kHz loop needs the host's cores. When the host itself runs slow (seen
+# 2026-12-21: the same binaries passed in 135-148 s of guest time and failed in 326 s and 538 s,
+# each time with the drives' heartbeat timing out), the failure says nothing about the code. Such
+# a run -- failed, heartbeat timeouts, guest uptime over 1.5x the usual 150 s -- is run once more,
+# and said so; the second run's verdict is final.
+uptime_s=$(sed -n 's/.*@@EXIT rc=[0-9]* uptime=\([0-9]*\).*/\1/p' "$S/hil.log" | tail -1)
+if [ "$rc" -ne 0 ] && grep -q "heartbeat timeout" "$S/hil.log" && [ "${uptime_s:-0}" -gt 225 ]; then
+  echo "hil-robot: the guest ran starved (uptime ${uptime_s} s, drive heartbeat timeouts): once more"
+  mv "$S/hil.log" "$S/hil-starved.log"
+  guest
+  rc=$?
+fi
 
 echo "hil-robot: in-process lock-step reference (${POINTS} points, 1 pass)"
 "$REF" --only free --points "$POINTS" --passes 1 --no-tick-predictions > "$S/reference.log" 2>&1

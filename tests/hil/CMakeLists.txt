@@ -47,7 +47,8 @@ if(TARGET ogpoe-robot AND TARGET ogpoe-ctr-experiments)
             $<TARGET_FILE:ogpoe_hil_can_error> $<TARGET_FILE:ogpoe_hil_candump_check>
             ${CMAKE_CURRENT_SOURCE_DIR}/guest/robot-hil.conf)
   # One guest at a time: each takes both cores under TCG.
-  set_tests_properties(hil_qemu_robot PROPERTIES LABELS hil TIMEOUT 1200 SKIP_RETURN_CODE 77
+  # TIMEOUT: two guest runs when the first one ran starved (scripts/hil/robot.sh).
+  set_tests_properties(hil_qemu_robot PROPERTIES LABELS hil TIMEOUT 2000 SKIP_RETURN_CODE 77
                        RESOURCE_LOCK qemu_guest)
   set_tests_properties(hil_qemu_vcan PROPERTIES RESOURCE_LOCK qemu_guest)
   # The guest's 1 kHz loop needs the host's cores: run beside the other tests (ctest -j2 starts it
