@@ -327,7 +327,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
       const std::clock_t f0 = std::clock();
       const double tf0 = thread_ms();
       hyper_fit->run();
-      if (model->adopt_hyper_fit() != ogpoe::Status::Ok) ++res.failed_updates;
+      model->adopt_hyper_fit();  // a failed fit counts in the model's failed_updates()
       fit_cpu.push_back(thread_ms() - tf0);
       res.train_cpu_seconds += static_cast<double>(std::clock() - f0) / CLOCKS_PER_SEC;
     }
@@ -343,7 +343,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   if (!fit_cpu.empty()) res.fit_cpu_ms = summarize3(fit_cpu);
   res.K = model->experts();
   res.capacity_hits = model->capacity_hits();
-  res.failed_updates += model->failed_updates();
+  res.failed_updates = model->failed_updates();
   for (int k = 0; k < model->experts(); ++k) {
     const auto& h = model->expert(k).hyper;
     std::vector<double> t{h.kernel.log_sf2};

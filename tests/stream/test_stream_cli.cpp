@@ -35,6 +35,13 @@ ToolRun run(const std::string& args) {
   return r;
 }
 
+// The tool's JSON object: the last line of stdout.
+std::string last_line(std::string out) {
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  const std::size_t nl = out.rfind('\n');
+  return out.substr(nl == std::string::npos ? 0 : nl + 1);
+}
+
 std::string write_toy(const std::string& name, bool train) {
   const std::string path = ::ogpoe::test::scratch_path(name);
   std::ofstream f(path);
@@ -68,11 +75,7 @@ TEST(StreamCli, LearnsTheToyAndPrintsOneJsonLine) {
           " --predictions " +
           pred + " --quiet");
   ASSERT_EQ(r.status, 0) << r.err_tail;
-  // The JSON object is the last line of stdout.
-  std::string out = r.out;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  const std::string last =
-      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  const std::string last = last_line(r.out);
   ASSERT_EQ(last.front(), '{') << last;
   EXPECT_LT(json_number(last, "rmse"), 0.08) << last;
   EXPECT_GE(json_number(last, "experts"), 3) << last;
@@ -113,10 +116,7 @@ TEST(StreamCli, DiffcheckFieldsAndOptions) {
                         " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --jitter 1e-7"
                         " --max-evals 50 --shared-after 100 --fusion-nearest 2 --quiet");
   ASSERT_EQ(r.status, 0) << r.err_tail;
-  std::string out = r.out;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  const std::string last =
-      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  const std::string last = last_line(r.out);
   const std::size_t seed = last.find("\"seed\"");
   ASSERT_NE(seed, std::string::npos) << last;
   for (const char* key : {"hyper_first", "hyper_last", "expert_free_energy", "expert_hyper"}) {
@@ -171,10 +171,7 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
                            " --dim 1 --M 10 --batch 20 --init 20 --standardize --quiet";
   ToolRun r = run(base + " --config robust");
   ASSERT_EQ(r.status, 0) << r.err_tail;
-  std::string out = r.out;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  const std::string last =
-      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  const std::string last = last_line(r.out);
   EXPECT_EQ(json_number(last, "capacity_hits"), 0) << last;
   EXPECT_LT(json_number(last, "rmse"), 0.12) << last;
   EXPECT_EQ(json_number(last, "samples"), 500) << last;
@@ -189,10 +186,7 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
   // docs/results/robots.md). A regression bound only.
   r = run(base + " --config reservoir --shared-after 100");
   ASSERT_EQ(r.status, 0) << r.err_tail;
-  out = r.out;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  const std::string res =
-      out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+  const std::string res = last_line(r.out);
   EXPECT_EQ(json_number(res, "capacity_hits"), 0) << res;
   EXPECT_LT(json_number(res, "rmse"), 0.35) << res;
   r = run(base +

@@ -35,16 +35,6 @@ class ExpertTrainer {
   /// Access for tests and benchmarks: the bound evaluated by the last update.
   Bound& bound() noexcept { return bound_; }
 
-  /// The solver and its vectors, lent between updates to another fit over at most kVars
-  /// variables (the model's reservoir fit of theta); every update re-initialises them.
-  struct SolverLoan {
-    Lbfgsb<kVars>& solver;
-    Vec& x;
-    Vec& lower;
-    Vec& upper;
-  };
-  SolverLoan lend_solver() noexcept { return SolverLoan{optimizer_, x_, lower_, upper_}; }
-
  private:
   struct Objective {
     ExpertTrainer* self;

@@ -66,7 +66,6 @@ class ReservoirFit {
   bool done() const noexcept { return done_; }
   Status status() const noexcept { return status_; }
   const GpHyperparameters<D>& result() const noexcept { return result_; }
-  int rows() const noexcept { return n_; }
 
  private:
   Eigen::Matrix<double, D, N> X_ = Eigen::Matrix<double, D, N>::Zero();
