@@ -71,6 +71,7 @@ const char* kUsage =
     "            refitsN (at most N refits after the first) resevN (NLML evaluations per fit)\n"
     "            resrowsN (reservoir rows, 2-400; default 100) defer (the reservoir fit\n"
     "            outside the update: run after the batch, its CPU time apart as 'fits')\n"
+    "            retrain (a fit while the reservoir holds the whole stream retrains the experts)\n"
     "            novV (novelty splits: latent variance > V x prior at the nearest expert)\n"
     "            nnewN (batches of N after the first, 1-200; default 100)\n"
     "            greedyz (L-BFGS-B moves theta only; Z from the greedy selection)\n"
@@ -335,6 +336,8 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.reservoir_refits = static_cast<int>(num(t, 6));
     } else if (t == "defer") {
       o.reservoir_deferred = true;
+    } else if (t == "retrain") {
+      o.reservoir_retrain = true;
     } else if (t.rfind("resrows", 0) == 0) {
       o.reservoir_rows = static_cast<int>(num(t, 7));
       if (o.reservoir_rows < 2 || o.reservoir_rows > 400) return false;

@@ -81,6 +81,7 @@ struct StreamOptions {
   int reservoir_evals = 40;          ///< OgpoeConfig::reservoir_fit_evaluations
   int reservoir_rows = 100;          ///< OgpoeConfig::reservoir_rows
   bool reservoir_deferred = false;   ///< OgpoeConfig::reservoir_fit_deferred
+  bool reservoir_retrain = false;    ///< OgpoeConfig::reservoir_retrain
   double novelty = 0.0;              ///< OgpoeConfig::novelty_variance
   bool optimize_inducing = true;     ///< ExpertFitOptions::optimize_inducing
 };
@@ -265,6 +266,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.reservoir_fit_evaluations = o.reservoir_evals;
   cfg.reservoir_rows = o.reservoir_rows;
   cfg.reservoir_fit_deferred = o.reservoir_deferred;
+  cfg.reservoir_retrain = o.reservoir_retrain;
   cfg.novelty_variance = o.novelty;
   cfg.fit.optimize_inducing = o.optimize_inducing;
   if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;

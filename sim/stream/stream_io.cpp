@@ -45,7 +45,7 @@ const char* stream_usage() {
          "                    [--shared-after W] [--frozen-iter I] [--fusion-nearest N]\n"
          "                    [--capacity-policy nearest|grow] [--lambda-lengthscales L]\n"
          "                    [--hyper-from-reservoir] [--reservoir-rows N] [--novelty V]\n"
-         "                    [--defer-fit] [--config paper|robust|reservoir]\n"
+         "                    [--defer-fit] [--retrain] [--config paper|robust|reservoir]\n"
          "                    [--forgetting G] [--greedy-z]\n"
          "  --config robust: lambda 1.5 (standardised units) unless --lambda is given, theta\n"
          "  shared after 1000 samples, fusion over the 3 nearest experts, capacity policy grow,\n"
@@ -168,6 +168,8 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
       a.hyper_from_reservoir = true;
     } else if (k == "--defer-fit") {
       a.defer_fit = true;
+    } else if (k == "--retrain") {
+      a.retrain = true;
     } else if (k == "--reservoir-rows") {
       if (!value(v)) return false;
       if (!parse_int(v, a.reservoir_rows) || a.reservoir_rows < 2 || a.reservoir_rows > 400) {

@@ -33,9 +33,10 @@ struct StreamArgs {
   bool hyper_from_reservoir = false;  ///< --hyper-from-reservoir: shared theta from a reservoir
   int reservoir_rows = 0;             ///< --reservoir-rows N: its rows (2-400; 0: 100, or 400)
   bool defer_fit = false;             ///< --defer-fit: the reservoir fit outside the update
-  double novelty = 0.0;               ///< --novelty V: novelty splits at V x prior variance
-  double forgetting = 1.0;            ///< --forgetting G in (0, 1]: per-sample forgetting
-  bool greedy_z = false;              ///< --greedy-z: L-BFGS-B moves theta only
+  bool retrain = false;     ///< --retrain: a fit while the reservoir holds the stream retrains
+  double novelty = 0.0;     ///< --novelty V: novelty splits at V x prior variance
+  double forgetting = 1.0;  ///< --forgetting G in (0, 1]: per-sample forgetting
+  bool greedy_z = false;    ///< --greedy-z: L-BFGS-B moves theta only
   /// --config paper (default: the paper's algorithm, every flag as given), robust (issue 14's
   /// configuration, docs/stream.md: lambda 1.5 unless given, --shared-after 1000,
   /// --fusion-nearest 3, --capacity-policy grow, --novelty 0.1 unless given) or reservoir (robust

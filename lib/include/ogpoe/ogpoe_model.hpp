@@ -91,6 +91,13 @@ struct OgpoeConfig {
   /// batches. No further fit is requested until then (docs/model.md, "The fit off the update
   /// path").
   bool reservoir_fit_deferred = false;
+  /// With shared_hyper_from_reservoir: a fit adopted while the reservoir still holds every sample
+  /// seen (W <= reservoir_rows, and the doublings up to it) retrains every expert from those
+  /// samples under the new theta instead of re-weighing its summary (docs/model.md, "Retraining
+  /// from a complete reservoir"). Nothing has been summarised yet, so no expert keeps a posterior
+  /// learnt under the start theta or an earlier fit's. false: experts take a new theta at their
+  /// next update, re-weighing their old posterior (Bui et al. 2017).
+  bool reservoir_retrain = false;
   /// > 0: a sample within the radius also opens a cluster when the nearest cluster's expert (as
   /// it stood before the batch) is this unsure there: latent variance > novelty_variance x its
   /// prior variance (docs/model.md, "Novelty splits"). A coarse lambda then cannot leave one
@@ -258,9 +265,9 @@ class OgpoeModel {
   /// wire format (model/wire.hpp: explicit fields, no padding, validated enums and flags, 64-bit
   /// counters, only the used cluster means); 5: issue 14's options (lambda_lengthscales,
   /// capacity_policy, the reservoir and its state, novelty_variance, optimize_inducing);
-  /// 6: reservoir_rows, and the reservoir's configured rows only. Older blobs are rejected as
-  /// CorruptData.
-  static constexpr std::uint32_t kVersion = 6;
+  /// 6: reservoir_rows, and the reservoir's configured rows only; 7: reservoir_retrain. Older blobs
+  /// are rejected as CorruptData.
+  static constexpr std::uint32_t kVersion = 7;
 
   std::size_t serialized_size() const noexcept;
   /// Writes the model into buffer; returns the bytes written, 0 when capacity is too small.
@@ -333,6 +340,11 @@ class OgpoeModel {
   Status learn(int n, BatchReport& rep) noexcept;
   void freeze_shared_hyperparameters(BatchReport* rep) noexcept;
   void request_hyper_fit(BatchReport* rep) noexcept;
+  void share_and_freeze(const GpHyperparameters<D>& theta) noexcept;
+  bool reservoir_complete() const noexcept {
+    return counters_.reservoir_seen == counters_.reservoir_fill && counters_.reservoir_fill > 0;
+  }
+  void retrain_from_reservoir() noexcept;
   void offer_to_reservoir(int n) noexcept;
   int nearest_among(const Input& x, int count, double& d2) const noexcept;
   static int reservoir_capacity(const Config& c) noexcept {
@@ -631,13 +643,19 @@ void OgpoeModel<D, M, R, K, MaxBatch>::freeze_shared_hyperparameters(BatchReport
   int best = 0;
   for (int k = 1; k < dp_.count(); ++k)
     if (experts_[k].samples_seen > experts_[best].samples_seen) best = k;
-  shared_hyper_ = experts_[best].hyper;
+  share_and_freeze(experts_[best].hyper);
+  if (cfg_.shared_hyper_from_reservoir) request_hyper_fit(rep);
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::share_and_freeze(
+    const GpHyperparameters<D>& theta) noexcept {
+  shared_hyper_ = theta;
   frozen_fit_ = fit_;
   frozen_fit_.freeze_hyperparameters = true;
   frozen_fit_.max_iterations = cfg_.frozen_max_iterations;
   metric_ = inverse_squared_lengthscales(shared_hyper_);
   hyper_frozen_ = true;
-  if (cfg_.shared_hyper_from_reservoir) request_hyper_fit(rep);
 }
 
 // Theta from the reservoir (docs/math.md 7, eqs. H1-H3): the exact GP's marginal likelihood on
@@ -696,7 +714,52 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::adopt_hyper_fit() noexcept {
   }
   shared_hyper_ = hyper_fit_->result();
   metric_ = inverse_squared_lengthscales(shared_hyper_);
+  if (cfg_.reservoir_retrain && reservoir_complete()) retrain_from_reservoir();
   return Status::Ok;
+}
+
+// Retraining from a complete reservoir (docs/model.md): it still holds every sample seen, in
+// stream order, so each expert is trained again from scratch, under the shared theta, on the
+// samples nearest its cluster mean (the partition's assignment up to the drift of the means), in
+// stream order and in batches of at most MaxBatch: greedy Z and the closed-form q(u) of the frozen
+// fit. The old posterior was learnt under another theta and summarised; the samples were not. An
+// expert that gets no sample, or whose retraining fails, keeps its posterior (it takes the new
+// theta at its next update, as every expert does).
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::retrain_from_reservoir() noexcept {
+  const int rows = static_cast<int>(counters_.reservoir_fill);
+  const int count = dp_.count();
+  for (int k = 0; k < count; ++k) {
+    Expert& e = experts_[k];
+    const Expert before = e;
+    bool fresh = true, failed = false;
+    int m = 0;
+    for (int j = 0; j <= rows && !failed; ++j) {
+      if (j < rows) {
+        double d2 = 0.0;
+        if (nearest_among(Xr_.col(j), count, d2) != k) continue;
+        Xb_.col(m) = Xr_.col(j);
+        Yb_.col(m) = Yr_.col(j);
+        ++m;
+      }
+      if (m == 0 || (m < MaxBatch && j < rows)) continue;
+      if (fresh) {
+        e = Expert{};
+        e.hyper = shared_hyper_;
+        fresh = false;
+      }
+      failed = trainer_.update(e, Xb_.data(), Yb_.data(), m, frozen_fit_, nullptr) != Status::Ok;
+      m = 0;
+    }
+    if (fresh) continue;  // no sample of the reservoir is nearest this cluster
+    if (failed) {
+      e = before;
+      ++counters_.failed_updates;
+      continue;
+    }
+    e.samples_seen = before.samples_seen;
+    predictors_[k].load(e);
+  }
 }
 
 // Algorithm R (Vitter 1985) over the scaled batch: after it, the reservoir is a uniform sample

@@ -142,6 +142,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
   v.i32(cfg.reservoir_rows);
   v.flag(cfg.reservoir_fit_deferred);
   v.i64(counters.fit_outstanding);
+  v.flag(cfg.reservoir_retrain);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
