@@ -14,7 +14,7 @@
 #   --ogpoe EXE    ogpoe-stream (default build/diffcheck/sim/stream/ogpoe-stream, built with
 #                  shapes 1x10x1;2x20x1;21x50x1, see below)
 #   --arm-data EXE ogpoe-arm-data (default next to it: build/diffcheck/sim/arm/ogpoe-arm-data)
-#   --configs      paper,zhyper,hyper,it200,issue11,std (default: all; scripts/diffcheck_table.py)
+#   --configs      paper,zhyper,hyper,it200,issue11,std,default (default: all; diffcheck_table.py)
 #   --jobs N       parallel jobs (default 2; every job is single-threaded)
 #   --reuse        keep result files that exist (re-print a table, or finish an interrupted run)
 #
@@ -32,7 +32,7 @@ arm=""
 out=$root/build/diffcheck-results
 seeds=24
 seeds2d=20
-configs=paper,zhyper,hyper,it200,issue11,std
+configs=paper,zhyper,hyper,it200,issue11,std,default
 families=""
 njobs=2
 reuse=0

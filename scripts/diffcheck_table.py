@@ -7,7 +7,8 @@ diffcheck_table.py table DATA RES [--configs ...]
     the table (markdown) from the result files
 
 Configurations (flags added to the stream's own --dim/--M/--lambda/--batch/--init):
-  paper     nothing else: each tool's defaults (the paper's method)
+  paper     nothing else: the paper's method (ogpoe-stream gets --config paper: its own default
+            is the default configuration since issue 14)
   zhyper    --freeze z,hyper --hyper H --inducing Z  (ogpoe-stream also with --jitter 0:
             row "zhyper/j0"; the reference's posterior jitter is 0 when cond(K_zz) <= 1e8)
   hyper     --freeze hyper --hyper H --inducing Z
@@ -15,6 +16,7 @@ Configurations (flags added to the stream's own --dim/--M/--lambda/--batch/--ini
   issue11   ogpoe-stream only: --shared-after W --fusion-nearest 3 (W = 1000 for the 21-D
             streams, which also use lambda 2; W = 200 for the others)
   std       SARCOS first 1,000 rows, raw file, --standardize (each tool's convention)
+  default   ogpoe-stream only: --config default, no --lambda (OgpoeConfig's defaults)
 """
 import json
 import math
@@ -24,7 +26,7 @@ import sys
 
 import numpy as np
 
-CONFIGS = ["paper", "zhyper", "hyper", "it200", "issue11", "std"]
+CONFIGS = ["paper", "zhyper", "hyper", "it200", "issue11", "std", "default"]
 
 
 def load(data):
@@ -61,6 +63,10 @@ def variants(s, cfg, data):
             out += [("ogpoe", "", bb + ["--shared-after", "1000", "--fusion-nearest", "3"])]
         else:
             out += [("ogpoe", "", b + ["--shared-after", "200", "--fusion-nearest", "3"])]
+    elif cfg == "default":
+        # ogpoe-stream's default configuration (OgpoeConfig's defaults): no --lambda, no model flag.
+        i = b.index("--lambda")
+        out += [("ogpoe", "", b[:i] + b[i + 2:] + ["--config", "default"])]
     elif cfg == "std":
         if s["name"] == "sarcos1000":
             bb = base_args(s, os.path.join(data, "sarcos1000raw_train.csv"),
@@ -87,6 +93,10 @@ def jobs(data, res, ogpoe, ref_dir, configs, families):
                 if cfg in ("zhyper", "hyper"):
                     a += ["--predictions", rp + ".pred.csv"]
                 if tool == "ogpoe":
+                    # The paper's algorithm unless the configuration names another: without
+                    # --config ogpoe-stream runs its default configuration (issue 14).
+                    if "--config" not in a:
+                        a += ["--config", "paper"]
                     cmd = [ogpoe] + a + ["--quiet"]
                 else:
                     cmd = [sys.executable, os.path.join(here, "diffcheck_ref.py"), ref_dir] + a

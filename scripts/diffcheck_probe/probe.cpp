@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   rd(train, x, y);
   rd(test, xt, yt);
   auto model = std::make_unique<Model>();
-  Model::Config cfg;
+  Model::Config cfg = Model::Config::paper();
   cfg.lambda = lam;
   cfg.fit.max_iterations = max_iter;
   cfg.fit.max_evaluations = max_ev;

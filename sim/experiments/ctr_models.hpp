@@ -37,7 +37,7 @@ struct CosseratMean {
 /// The configuration of one GP model: the shared options, then that model's overrides.
 inline Model::Config model_config(const ExperimentOptions& o, const JointVector& offset,
                                   const ModelFitOverrides& v = {}) noexcept {
-  Model::Config c;
+  Model::Config c = Model::Config::paper();
   c.lambda = v.lambda > 0 ? v.lambda : o.lambda;
   c.input_offset = offset;
   for (int j = 0; j < 3; ++j) {

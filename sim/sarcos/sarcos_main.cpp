@@ -25,7 +25,7 @@ using namespace sarcos;
 
 struct Args {
   std::string data_dir, json, sets = "real,gpml",
-                              variants = "paper,single,lambda3.0,shared,single+warm1000";
+                              variants = "default,paper,single,lambda3.0,shared,single+warm1000";
   int rows = 0, test_rows = 0;
   int M = 50;
   bool sweep = false, joints7 = true, theta = false;
@@ -55,7 +55,8 @@ const char* kUsage =
     "  DIR (or OGPOE_DATA_DIR) holds sarcos_real/ and sarcos/ (see docs/results/sarcos.md).\n"
     "  sets: real, gpml, or file:NAME for DIR/NAME_{train,test}.csv[.gz] in the same 28-column\n"
     "        format (e.g. written by ogpoe-arm-data, docs/arm.md)\n"
-    "  variants: paper (M=50, lambda=3.5, radius rule, l <= 2 lambda), single (lambda=inf, K=1),\n"
+    "  variants: default (OgpoeConfig's defaults: reservoir + retrain, warm-up min(50 D, 1000)),\n"
+    "            paper (M=50, lambda=3.5, radius rule, l <= 2 lambda), single (lambda=inf, K=1),\n"
     "            shared (lambda 2, theta shared and frozen after 1,000 samples, gPoE of 3 "
     "nearest),\n"
     "            robust (shared, lambda 1.5, capacity policy grow, novelty splits 0.1),\n"
@@ -275,6 +276,9 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
     o.name = spec;
   } else if (v == "reservoir") {
     o = reservoir_options();  // issue 14 (docs/results/robots.md)
+    o.name = spec;
+  } else if (v == "default") {
+    o = default_options();  // OgpoeConfig's defaults (docs/model.md)
     o.name = spec;
   } else if (v == "noellcap") {
     o.ell_bound_from_lambda = false;

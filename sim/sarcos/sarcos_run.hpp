@@ -113,6 +113,19 @@ inline StreamOptions reservoir_options(double lambda = 1.5) {
   return o;
 }
 
+/// The default configuration (OgpoeConfig's defaults; ogpoe-stream without --config): `reservoir`
+/// with the experts retrained while the reservoir holds the whole stream and the warm-up
+/// min(50 D, 1000) samples, which is 1,000 at the 21 inputs here, so on these streams it learns
+/// exactly as `reservoir` does (the reservoir holds 400 rows, fewer than the 1,000 samples of the
+/// first fit, so no retraining happens).
+inline StreamOptions default_options() {
+  StreamOptions o = reservoir_options(1.5);
+  o.name = "default";
+  o.reservoir_retrain = true;
+  o.shared_hyper_after = std::min(50L * kInputs, 1000L);
+  return o;
+}
+
 struct Scores {
   std::vector<double> rmse_all, nmse_all, rmse_held, nmse_held;
   /// Negative log predictive density per test row (nats, data units; empty without variances).
@@ -223,7 +236,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     model->attach_hyper_fit(hyper_fit.get());
     res.model_bytes += sizeof(typename Model::HyperFit);
   }
-  typename Model::Config cfg;
+  typename Model::Config cfg = Model::Config::paper();
   cfg.lambda = o.lambda;
   cfg.rule = o.rule;
   cfg.fusion = ogpoe::FusionRule::GPoE;

@@ -37,7 +37,7 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 const char* stream_usage() {
   return "usage: ogpoe-stream --train FILE --test FILE --dim D [--targets C1[,C2,...]] --M M\n"
-         "                    --lambda L --batch B [--init N] [--kmax K] [--standardize]\n"
+         "                    [--lambda L] --batch B [--init N] [--kmax K] [--standardize]\n"
          "                    [--fusion gpoe|nle|poe|bcm|rbcm|moe] [--max-iter I]\n"
          "                    [--freeze z|hyper|z,hyper] [--hyper SF2,L1,...,LD,SN2]\n"
          "                    [--inducing FILE] [--prequential] [--seed S]\n"
@@ -45,13 +45,19 @@ const char* stream_usage() {
          "                    [--shared-after W] [--frozen-iter I] [--fusion-nearest N]\n"
          "                    [--capacity-policy nearest|grow] [--lambda-lengthscales L]\n"
          "                    [--hyper-from-reservoir] [--reservoir-rows N] [--novelty V]\n"
-         "                    [--defer-fit] [--retrain] [--config paper|robust|reservoir]\n"
+         "                    [--defer-fit] [--retrain]\n"
+         "                    [--config default|paper|robust|reservoir]\n"
          "                    [--forgetting G] [--greedy-z]\n"
-         "  --config robust: lambda 1.5 (standardised units) unless --lambda is given, theta\n"
-         "  shared after 1000 samples, fusion over the 3 nearest experts, capacity policy grow,\n"
-         "  novelty splits at 0.1 (docs/stream.md); reservoir: robust with\n"
-         "  --hyper-from-reservoir --reservoir-rows 400 --defer-fit --max-iter 0 unless given;\n"
-         "  paper (default): the flags as given.\n"
+         "  --config default (without --config): lambda 1.5 (standardised units), theta shared\n"
+         "  after min(50 D, 1000) samples (--shared-after), fitted on a 400-row reservoir\n"
+         "  (--hyper-from-reservoir --reservoir-rows 400) at that count and each doubling,\n"
+         "  outside the update (--defer-fit), experts retrained while the reservoir holds the\n"
+         "  stream (--retrain), no L-BFGS-B (--max-iter 0), fusion over the 3 nearest experts\n"
+         "  (--fusion-nearest 3), capacity policy grow, novelty splits at 0.1 (--novelty);\n"
+         "  each unless given (docs/stream.md). robust: lambda 1.5, --shared-after 1000,\n"
+         "  --fusion-nearest 3, grow, --novelty 0.1 (theta learnt by L-BFGS-B until shared);\n"
+         "  reservoir: robust with --hyper-from-reservoir --reservoir-rows 400 --defer-fit\n"
+         "  --max-iter 0; paper: the paper's algorithm, the flags as given (--lambda needed).\n"
          "Learns online from the training CSV (file order, batches of B after the first N\n"
          "initialising rows) and evaluates on the test CSV. Prints one JSON object on the last\n"
          "line of stdout; progress goes to stderr. The algorithm is deterministic: --seed is\n"
@@ -152,8 +158,9 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
     } else if (k == "--config") {
       if (!value(v)) return false;
       a.config = v;
-      if (a.config != "paper" && a.config != "robust" && a.config != "reservoir") {
-        error = "--config takes paper, robust or reservoir; got '" + a.config + "'";
+      if (a.config != "default" && a.config != "paper" && a.config != "robust" &&
+          a.config != "reservoir") {
+        error = "--config takes default, paper, robust or reservoir; got '" + a.config + "'";
         return false;
       }
     } else if (k == "--greedy-z") {
@@ -236,15 +243,18 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
     error = "--train and --test are required";
     return false;
   }
-  if (a.config == "robust" || a.config == "reservoir") {
-    // The values of sarcos::robust_options / reservoir_options (sim/sarcos/sarcos_run.hpp).
+  const bool is_default = a.config == "default";
+  if (is_default || a.config == "robust" || a.config == "reservoir") {
+    // The values of OgpoeConfig's defaults and sarcos::robust_options / reservoir_options
+    // (sim/sarcos/sarcos_run.hpp).
     if (!(a.lambda > 0.0)) a.lambda = 1.5;
-    if (a.shared_after == 0) a.shared_after = 1000;
+    if (a.shared_after == 0) a.shared_after = is_default ? std::min(50 * a.dim, 1000) : 1000;
     if (a.fusion_nearest == 0) a.fusion_nearest = 3;
     if (a.novelty == 0.0) a.novelty = 0.1;
     a.grow_radius = true;
   }
-  if (a.config == "reservoir") {
+  if (is_default) a.retrain = true;
+  if (is_default || a.config == "reservoir") {
     a.hyper_from_reservoir = true;
     a.defer_fit = true;
     if (a.reservoir_rows == 0) a.reservoir_rows = 400;

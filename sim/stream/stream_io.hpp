@@ -37,12 +37,13 @@ struct StreamArgs {
   double novelty = 0.0;     ///< --novelty V: novelty splits at V x prior variance
   double forgetting = 1.0;  ///< --forgetting G in (0, 1]: per-sample forgetting
   bool greedy_z = false;    ///< --greedy-z: L-BFGS-B moves theta only
-  /// --config paper (default: the paper's algorithm, every flag as given), robust (issue 14's
-  /// configuration, docs/stream.md: lambda 1.5 unless given, --shared-after 1000,
-  /// --fusion-nearest 3, --capacity-policy grow, --novelty 0.1 unless given) or reservoir (robust
-  /// with --hyper-from-reservoir, --reservoir-rows 400 unless given, --defer-fit and
-  /// --max-iter 0 unless given).
-  std::string config = "paper";
+  /// --config default (without --config: OgpoeConfig's defaults, docs/stream.md: reservoir with
+  /// --shared-after min(50 D, 1000) and --retrain), paper (the paper's algorithm, every flag as
+  /// given), robust (issue 14's: lambda 1.5 unless given, --shared-after 1000, --fusion-nearest 3,
+  /// --capacity-policy grow, --novelty 0.1 unless given) or reservoir (robust with
+  /// --hyper-from-reservoir, --reservoir-rows 400 unless given, --defer-fit and --max-iter 0
+  /// unless given).
+  std::string config = "default";
 };
 
 /// Column-major numeric tables: inputs (dim x n) and targets (R x n).

@@ -73,7 +73,7 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   const double out_scale2 = y_std.array().square().mean();
 
   auto model = std::make_unique<Model>();
-  typename Model::Config cfg;
+  typename Model::Config cfg = Model::Config::paper();
   cfg.lambda = a.lambda;
   cfg.fusion = parse_fusion(a.fusion);
   cfg.input_offset = x_mean;

@@ -50,7 +50,7 @@ double median(std::vector<double> v) {
 SeedResult run_seed(Model& model, const Variant& v, unsigned seed, double lambda) {
   const SincStream s(seed);
   model = Model{};
-  Model::Config c;
+  Model::Config c = Model::Config::paper();
   c.lambda = lambda;
   c.rule = v.rule;
   c.input_scale(0) = v.scale;

@@ -35,7 +35,7 @@ int main() {
   static_assert(Model::kMaxExperts == 32 && Model::kMaxBatch == 200, "the precompiled shape");
   std::printf("%s: sizeof(OgpoeModel<1, 10, 1, 32, 200>) = %zu bytes\n", kProgram, sizeof(Model));
 
-  Model::Config config;
+  Model::Config config = Model::Config::paper();
   config.lambda = 0.5;
   config.input_scale(0) = 2.3;  // about the inputs' standard deviation
   config.fit.signal_variance_lower = 0.05;

@@ -61,7 +61,7 @@ int main() {
   std::printf("%s: EIGEN_STACK_ALLOCATION_LIMIT = %d (Eigen's default); no package defines\n",
               kProgram, EIGEN_STACK_ALLOCATION_LIMIT);
 
-  Model::Config config;
+  Model::Config config = Model::Config::paper();
   config.lambda = 1.5;
   config.input_scale.setConstant(1.5);
   if (g_model.configure(config) != ogpoe::Status::Ok) return fail(kProgram, "configure()");

@@ -42,7 +42,7 @@ void check_payload(const std::uint8_t* p, std::size_t n) {
   check_all_or_nothing(rls, p, n);
   static Model* model = [] {
     auto* m = new (std::nothrow) Model();
-    if (m != nullptr) m->configure(Model::Config{});
+    if (m != nullptr) m->configure(Model::Config::paper());
     return m;
   }();
   if (model != nullptr) check_all_or_nothing(*model, p, n);

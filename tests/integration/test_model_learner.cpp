@@ -22,7 +22,7 @@ static_assert(std::is_trivially_copyable_v<CtrModel::Snapshot>);
 
 TEST(ModelAsLearner, SnapshotCopiedAsBytesPredictsLikeTheModel) {
   auto model = std::make_unique<ToyModel>();
-  ToyModel::Config c;
+  ToyModel::Config c = ToyModel::Config::paper();
   c.lambda = 0.5;
   c.input_scale(0) = 2.3;
   ASSERT_EQ(model->configure(c), ogpoe::Status::Ok);

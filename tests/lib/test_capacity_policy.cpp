@@ -19,7 +19,7 @@ constexpr int kB = 20;
 using ToyModel = ogpoe::OgpoeModel<1, 10, 1, 32, 200>;
 
 ToyModel::Config toy_config(double lambda) {
-  ToyModel::Config c;
+  ToyModel::Config c = ToyModel::Config::paper();
   c.lambda = lambda;
   c.input_scale(0) = 2.3;
   c.fit.signal_variance_lower = 0.05;
@@ -185,6 +185,7 @@ double reservoir_run(int rows) {
   copy = ToyModel{};
   EXPECT_EQ(copy.deserialize(buf, saved), Status::InvalidArgument) << "no workspace attached";
   copy.attach_hyper_fit(&workspace);
+  copy.set_fusion_nearest(c.fusion_nearest);  // a prediction setting: kept as configured
   EXPECT_EQ(copy.deserialize(buf, saved), Status::Ok);
   for (int b = 8; b < kBatches; ++b)
     EXPECT_EQ(copy.add_batch(s.x.data() + b * kB, s.y.data() + b * kB, kB), Status::Ok);

@@ -35,7 +35,7 @@ constexpr double kQueries[] = {-4.5, -2.0, -0.3, 0.0, 0.7, 1.9, 3.3, 4.8};
 // The golden model: the sinc toy (sorted in x), seed 0, five batches of 20 taken every 100
 // samples (so that it covers [-5, 5] with several experts), lambda 0.5 in x / 2.3 units.
 void train_golden(ToyModel& model) {
-  ToyModel::Config c;
+  ToyModel::Config c = ToyModel::Config::paper();
   c.lambda = 0.5;
   c.input_scale(0) = 2.3;
   c.fit.signal_variance_lower = 0.05;

@@ -120,7 +120,7 @@ constexpr int kM = 10, kK = 32, kB = 20, kCapacity = 200;
 using ToyModel = ogpoe::OgpoeModel<1, kM, 1, kK, kCapacity>;
 
 ToyModel::Config toy_config(double lambda = 0.5) {
-  ToyModel::Config c;
+  ToyModel::Config c = ToyModel::Config::paper();
   c.lambda = lambda;
   c.input_scale(0) = 2.3;  // x scaled by its global standard deviation
   c.fit.signal_variance_lower = 0.05;
@@ -244,7 +244,7 @@ TEST(OgpoeModel, SincToyReachesThePapersPatternOverSeeds) {
 TEST(OgpoeModel, CapacityExhaustionIsCountedNotOverflowed) {
   static ToyModel model;
   model = ToyModel{};
-  ToyModel::Config c;
+  ToyModel::Config c = ToyModel::Config::paper();
   c.lambda = 0.1;
   c.max_experts = 2;  // the run-time cap: the same path as a full capacity K
   ASSERT_EQ(model.configure(c), Status::Ok);
@@ -298,6 +298,8 @@ TEST(OgpoeModel, SerialiseRoundTripGivesIdenticalPredictionsAndRejectsCorruption
   ASSERT_EQ(n, model.serialized_size());
   EXPECT_EQ(model.serialize(buf, n - 1), 0u);
   loaded = ToyModel{};
+  // fusion_nearest is a prediction setting, kept as configured on a load (the default's is 3).
+  loaded.set_fusion_nearest(model.config().fusion_nearest);
   ASSERT_EQ(loaded.deserialize(buf, n), Status::Ok);
   EXPECT_EQ(loaded.experts(), model.experts());
   for (double x = -5.0; x <= 5.0; x += 0.37) {
@@ -479,6 +481,7 @@ TEST(OgpoeModel, SharedHyperparametersFreezeAfterTheWarmUp) {
   EXPECT_LT(rmse, OGPOE_TOY_RMSE_BOUND);
   // The schedule's state survives a save/load: resuming gives bit-identical predictions.
   copy = ToyModel{};
+  copy.set_fusion_nearest(c.fusion_nearest);  // a prediction setting: kept as configured
   ASSERT_EQ(copy.deserialize(buf, saved), Status::Ok);
   EXPECT_TRUE(copy.hyperparameters_frozen());
   for (int b = 13; b < kBatches; ++b)
@@ -494,7 +497,7 @@ TEST(OgpoeModel, NoHeapOnAddBatchAndPredictAtSarcosShape) {
   static Model model;
   static Eigen::Matrix<double, D, N> X;
   static Eigen::Matrix<double, 1, N> Y;
-  Model::Config c;
+  Model::Config c = Model::Config::paper();
   c.lambda = 3.5;
   c.fit.max_iterations = 5;
   ASSERT_EQ(model.configure(c), Status::Ok);

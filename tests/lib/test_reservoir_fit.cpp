@@ -22,7 +22,7 @@ using ToyModel = ogpoe::OgpoeModel<1, 10, 1, 32, 200>;
 constexpr int kBatches = ogpoe::toy::SincStream::kTrain / kB;
 
 ToyModel::Config reservoir_config(bool deferred) {
-  ToyModel::Config c;
+  ToyModel::Config c = ToyModel::Config::paper();
   c.lambda = 0.5;
   c.input_scale(0) = 2.3;
   c.fit.signal_variance_lower = 0.05;

@@ -25,7 +25,7 @@ constexpr double kScale = 2.3;
 
 // The `reservoir` configuration's model settings at the toy's scale, with W samples of warm-up.
 ToyModel::Config retrain_config(bool retrain, bool deferred, long W = 50) {
-  ToyModel::Config c;
+  ToyModel::Config c = ToyModel::Config::paper();
   c.lambda = 1.5;  // in scaled units, as the configuration
   c.input_scale(0) = kScale;
   c.shared_hyper_after_samples = W;

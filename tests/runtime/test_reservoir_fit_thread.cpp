@@ -33,7 +33,7 @@ TEST(ReservoirFitThread, FitsOnAnotherThreadWhileTheModelLearns) {
   static Model model;
   static Model::HyperFit workspace;
   model.attach_hyper_fit(&workspace);
-  Model::Config c;
+  Model::Config c = Model::Config::paper();
   c.lambda = 0.5;
   c.input_scale(0) = 2.3;
   c.fit.signal_variance_lower = 0.01;

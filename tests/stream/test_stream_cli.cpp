@@ -72,7 +72,7 @@ TEST(StreamCli, LearnsTheToyAndPrintsOneJsonLine) {
   const ToolRun r =
       run("--train " + train + " --test " + test +
           " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --standardize --prequential"
-          " --predictions " +
+          " --config paper --predictions " +
           pred + " --quiet");
   ASSERT_EQ(r.status, 0) << r.err_tail;
   const std::string last = last_line(r.out);
@@ -114,7 +114,8 @@ TEST(StreamCli, DiffcheckFieldsAndOptions) {
                     test = write_toy("toy_test2.csv", false);
   const ToolRun r = run("--train " + train + " --test " + test +
                         " --dim 1 --M 10 --lambda 0.5 --batch 20 --init 20 --jitter 1e-7"
-                        " --max-evals 50 --shared-after 100 --fusion-nearest 2 --quiet");
+                        " --max-evals 50 --shared-after 100 --fusion-nearest 2 --config paper"
+                        " --quiet");
   ASSERT_EQ(r.status, 0) << r.err_tail;
   const std::string last = last_line(r.out);
   const std::size_t seed = last.find("\"seed\"");
@@ -163,7 +164,7 @@ TEST(StreamCli, BadInputsExitWithOneClearLine) {
 }
 
 // Issue 14: --config robust needs no --lambda; the robustness knobs are flags with checked
-// values; --config paper (the default) keeps the paper's algorithm.
+// values; --config paper keeps the paper's algorithm.
 TEST(StreamCli, RobustConfigurationAndItsFlags) {
   const std::string train = write_toy("toy_train3.csv", true),
                     test = write_toy("toy_test3.csv", false);
@@ -193,7 +194,7 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
           " --lambda 0.5 --hyper-from-reservoir --shared-after 100 --reservoir-rows 2 "
           "--defer-fit --max-iter 0");
   EXPECT_EQ(r.status, 0) << r.err_tail;
-  r = run(base);  // the paper's configuration still needs --lambda
+  r = run(base + " --config paper");  // the paper's configuration still needs --lambda
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err_tail.find("--lambda"), std::string::npos) << r.err_tail;
   for (const char* bad :
@@ -205,6 +206,33 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_FALSE(r.err_tail.empty()) << bad;
   }
+}
+
+// Issue 14: without --config the tool runs the default configuration (OgpoeConfig's defaults):
+// no model flag is needed beyond the shape, and --lambda is optional. On the toy (sorted in x,
+// D = 1: the first fit at 50 samples, the experts retrained until the reservoir's 400 rows are
+// full) measured 2026-12-21: RMSE 0.063-0.096 on four sorted toy streams.
+TEST(StreamCli, TheDefaultConfigurationNeedsNoModelFlags) {
+  const std::string train = write_toy("toy_train4.csv", true),
+                    test = write_toy("toy_test4.csv", false);
+  const std::string base = "--train " + train + " --test " + test +
+                           " --dim 1 --M 10 --batch 20 --init 20 --standardize --quiet";
+  ToolRun r = run(base);
+  ASSERT_EQ(r.status, 0) << r.err_tail;
+  const std::string def = last_line(r.out);
+  EXPECT_LT(json_number(def, "rmse"), 0.11) << def;
+  EXPECT_EQ(json_number(def, "capacity_hits"), 0) << def;
+  EXPECT_EQ(json_number(def, "samples"), 500) << def;
+  // The same as naming it, and as its flags spelt out.
+  r = run(base + " --config default");
+  ASSERT_EQ(r.status, 0) << r.err_tail;
+  EXPECT_EQ(json_number(last_line(r.out), "rmse"), json_number(def, "rmse"));
+  r = run(base +
+          " --config paper --lambda 1.5 --shared-after 50 --hyper-from-reservoir "
+          "--reservoir-rows 400 --defer-fit --retrain --max-iter 0 --fusion-nearest 3 "
+          "--capacity-policy grow --novelty 0.1");
+  ASSERT_EQ(r.status, 0) << r.err_tail;
+  EXPECT_EQ(json_number(last_line(r.out), "rmse"), json_number(def, "rmse"));
 }
 
 }  // namespace

@@ -50,7 +50,7 @@ void make_queries(double* X, int count) noexcept {
 template <class Model>
 Status build(Model& model, int max_iterations) noexcept {
   constexpr int D = Model::kInputDim, R = Model::kOutputDim;
-  typename Model::Config c;
+  typename Model::Config c = Model::Config::paper();
   c.lambda = 1.0;
   c.max_experts = kMaxExperts;
   c.fit.max_iterations = max_iterations;

@@ -33,16 +33,50 @@ enum class CapacityPolicy {
                ///< capacity halves, so the last free slots go to ever coarser clusters
 };
 
+/// The model's configuration. Its defaults are **the default configuration** (issue 14,
+/// docs/model.md "The default configuration"): what a user gets without tuning anything beyond
+/// the input scaling. lambda 1.5 with a radius that grows as the capacity fills and novelty splits,
+/// theta shared by all experts from exact-GP fits on a 400-row reservoir of the stream (at
+/// min(50 D, 1,000) samples and each doubling, off the update path: the caller runs them, see
+/// reservoir_fit_deferred; retraining the experts while the reservoir still holds the whole
+/// stream), closed-form expert updates (no L-BFGS-B), gPoE over the 3 nearest experts. It needs
+/// the caller's fit workspace (OgpoeModel::attach_hyper_fit). paper() is the paper's algorithm
+/// (theta and Z learnt by L-BFGS-B at every update, gPoE over all experts, no workspace).
 template <int D, int R>
 struct OgpoeConfig {
-  double lambda = 1.0;  ///< DP-means radius in scaled input units
+  /// The paper's algorithm as specified (Section III): every knob below at its "off" value, theta
+  /// and Z optimised at every update (ExpertFitOptions' defaults), lambda 1 until set.
+  static OgpoeConfig paper() noexcept {
+    OgpoeConfig c;
+    c.lambda = 1.0;
+    c.fit = ExpertFitOptions{};
+    c.fusion_nearest = 0;
+    c.shared_hyper_after_samples = 0;
+    c.capacity_policy = CapacityPolicy::Nearest;
+    c.shared_hyper_from_reservoir = false;
+    c.reservoir_rows = 100;
+    c.reservoir_fit_deferred = false;
+    c.reservoir_retrain = false;
+    c.novelty_variance = 0.0;
+    return c;
+  }
+  /// The default's warm-up: 50 samples per input dimension, at most 1,000 (W of the first fit).
+  static constexpr std::int64_t kDefaultWarmUp = 50 * D < 1000 ? 50 * D : 1000;
+
+  double lambda = 1.5;  ///< DP-means radius in scaled input units
   DpMeansRule rule = DpMeansRule::Radius;
   FusionRule fusion = FusionRule::GPoE;
   /// Fixed input scaling x_scaled = (x - offset) / scale, per dimension: every distance DP-means
   /// compares with lambda depends on it (joint ranges or a calibration set, never the first batch).
   Eigen::Matrix<double, D, 1> input_offset = Eigen::Matrix<double, D, 1>::Zero();
   Eigen::Matrix<double, D, 1> input_scale = Eigen::Matrix<double, D, 1>::Ones();
-  ExpertFitOptions fit;  ///< lengthscale_upper is capped at 2 lambda (the paper)
+  /// lengthscale_upper is capped at 2 lambda (the paper). The default: no L-BFGS-B iterations
+  /// (greedy Z, q(u) in closed form; theta comes from the reservoir fits).
+  ExpertFitOptions fit = [] {
+    ExpertFitOptions o;
+    o.max_iterations = 0;
+    return o;
+  }();
   bool lengthscale_bound_from_lambda = true;
   int max_experts = 0;  ///< run-time cap on the number of experts (0: the capacity K)
   bool auto_initial_hyperparameters = true;  ///< from the initial batch (docs/model.md)
@@ -56,7 +90,7 @@ struct OgpoeConfig {
   MeanFunction<D, R> snapshot_mean_function;
   /// Fuse only the n experts whose cluster means are nearest x (0: all of them, the paper). A
   /// prediction setting like mean_function: not serialised, kept as configured on a load.
-  int fusion_nearest = 0;
+  int fusion_nearest = 3;
   /// Hyperparameter schedule. 0 (the paper): every update optimises theta and Z. W > 0: updates
   /// optimise theta (and Z) only until the model has seen W samples; then theta is frozen and
   /// shared: every expert takes the theta of the expert that has seen the most samples (the
@@ -64,46 +98,46 @@ struct OgpoeConfig {
   /// its next update, as it does whenever theta moves), and later updates run at most
   /// frozen_max_iterations L-BFGS-B iterations on Z (0: the greedy selection only, then q(u) in
   /// closed form). docs/model.md, "Shared hyperparameters".
-  std::int64_t shared_hyper_after_samples = 0;
+  std::int64_t shared_hyper_after_samples = kDefaultWarmUp;
   int frozen_max_iterations = 0;
   /// > 0: once theta is shared and frozen, DP-means measures distances in units of the shared
   /// lengthscales, d^2 = sum_d ((x_d - mu_d) / l_d)^2, and opens a cluster beyond this radius
   /// (docs/model.md, "Partition in the kernel's metric"). 0: lambda in scaled input units always.
   double lambda_lengthscales = 0.0;
-  CapacityPolicy capacity_policy = CapacityPolicy::Nearest;
+  CapacityPolicy capacity_policy = CapacityPolicy::GrowRadius;
   /// With shared_hyper_after_samples = W > 0: the shared theta is fitted (exact GP marginal
   /// likelihood, sparse_gp/exact_hyper_fit.hpp) on a uniform random sample of reservoir_rows rows
   /// of the whole stream so far, kept in fixed memory (reservoir sampling), at W samples and again
   /// each time the sample count doubles, instead of being taken from the expert with the most
   /// samples (docs/model.md, "Shared hyperparameters from a reservoir"). Experts adopt a new theta
   /// at their next update. The fit's workspace is the caller's (OgpoeModel::attach_hyper_fit).
-  bool shared_hyper_from_reservoir = false;
+  bool shared_hyper_from_reservoir = true;
   /// NLML evaluations of one reservoir fit, and how many refits follow the first (-1: one each
   /// time the sample count doubles, for ever).
   int reservoir_fit_evaluations = 40;
   int reservoir_refits = -1;
   /// Rows of the reservoir, at least 2; more than the shape's kReservoir means kReservoir. The fit
   /// costs O(rows^3) per evaluation (about 12 ms at 400 rows, D 21; docs/results/robots.md).
-  int reservoir_rows = 100;
+  int reservoir_rows = 400;
   /// false: a due reservoir fit runs inside add_batch(). true: add_batch() only sets the fit up in
   /// the attached workspace and says so (BatchReport::hyper_fit_requested); the caller runs
   /// HyperFit::run(), on any thread, and hands the result back with adopt_hyper_fit() between
   /// batches. No further fit is requested until then (docs/model.md, "The fit off the update
   /// path").
-  bool reservoir_fit_deferred = false;
+  bool reservoir_fit_deferred = true;
   /// With shared_hyper_from_reservoir: a fit adopted while the reservoir still holds every sample
   /// seen (W <= reservoir_rows, and the doublings up to it) retrains every expert from those
   /// samples under the new theta instead of re-weighing its summary (docs/model.md, "Retraining
   /// from a complete reservoir"). Nothing has been summarised yet, so no expert keeps a posterior
   /// learnt under the start theta or an earlier fit's. false: experts take a new theta at their
   /// next update, re-weighing their old posterior (Bui et al. 2017).
-  bool reservoir_retrain = false;
+  bool reservoir_retrain = true;
   /// > 0: a sample within the radius also opens a cluster when the nearest cluster's expert (as
   /// it stood before the batch) is this unsure there: latent variance > novelty_variance x its
   /// prior variance (docs/model.md, "Novelty splits"). A coarse lambda then cannot leave one
   /// expert with M inducing points for a region it cannot represent. Novelty splits use at most
   /// half the capacity. 0: the radius alone (the paper).
-  double novelty_variance = 0.0;
+  double novelty_variance = 0.1;
 };
 
 /// The opening radius under CapacityPolicy::GrowRadius with `count` of `limit` clusters in use:
@@ -186,7 +220,7 @@ class OgpoeModel {
 
   OgpoeModel() noexcept {
     static_assert(std::is_trivially_copyable_v<Snapshot>, "the snapshot is handed over as bytes");
-    configure(Config{});
+    apply(Config{});  // the default; add_batch() refuses it until a fit workspace is attached
   }
 
   /// Sets the configuration; only before the first batch (InvalidArgument afterwards, when a
@@ -225,7 +259,11 @@ class OgpoeModel {
 
   /// Learns from a batch: X column-major D x n, Y column-major R x n, data units. The first batch
   /// initialises the first cluster and expert. A batch with a NaN/Inf, or n outside
-  /// [1, MaxBatch], is rejected whole and changes nothing; so does a failed first batch.
+  /// [1, MaxBatch], is rejected whole and changes nothing; so does a failed first batch, and every
+  /// batch of a reservoir configuration (the default) before attach_hyper_fit() (InvalidArgument).
+  /// With reservoir_fit_deferred (the default) a batch may set a fit up instead of running it:
+  /// when report->hyper_fit_requested, run the workspace's run() (any thread) and then
+  /// adopt_hyper_fit() before a later batch; until then theta stays as it is.
   /// Later batches return Ok, or PartialUpdate when some experts' updates failed: the partition,
   /// the counters and every other expert then did learn the batch, and each failed expert kept
   /// its previous posterior (report->failed_updates, report->first_failure).
@@ -334,6 +372,7 @@ class OgpoeModel {
                                   const double* offset, const double* inv_scale,
                                   const MeanFunction<D, R>& mean_fn, const double* x) noexcept;
 
+  Status apply(const Config& c) noexcept;
   void scale_batch(const double* X, const double* Y, int n) noexcept;
   void initial_hyperparameters(Expert& e, int n) const noexcept;
   Status initialise(int n, BatchReport& rep) noexcept;
@@ -384,6 +423,11 @@ template <int D, int M, int R, int K, int MaxBatch>
 Status OgpoeModel<D, M, R, K, MaxBatch>::configure(const Config& c) noexcept {
   if (dp_.count() > 0 || !valid_config(c)) return Status::InvalidArgument;
   if (c.shared_hyper_from_reservoir && hyper_fit_ == nullptr) return Status::InvalidArgument;
+  return apply(c);
+}
+
+template <int D, int M, int R, int K, int MaxBatch>
+Status OgpoeModel<D, M, R, K, MaxBatch>::apply(const Config& c) noexcept {
   ExpertFitOptions fit = c.fit;
   if (c.lengthscale_bound_from_lambda)
     fit.lengthscale_upper = std::fmin(fit.lengthscale_upper, 2.0 * c.lambda);
@@ -401,7 +445,8 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::add_batch(const double* X, const double
   BatchReport& rep = report != nullptr ? *report : local;
   rep = BatchReport{};
   rep.experts_before = dp_.count();
-  if (n < 1 || n > MaxBatch) {
+  // n outside the capacity, or a reservoir configuration (the default) without its workspace.
+  if (n < 1 || n > MaxBatch || (cfg_.shared_hyper_from_reservoir && hyper_fit_ == nullptr)) {
     ++counters_.rejected_batches;
     return Status::InvalidArgument;
   }
