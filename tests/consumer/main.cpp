@@ -3,7 +3,8 @@
 // compiles none of the model's members; a missing shape in the archive fails the link).
 // Learns a sinc stream (400 samples on [-4, 4] left to right, uniform noise of +-0.1, batches of
 // 20, lambda 0.5), checks the RMSE against the noise-free sinc on a test grid, and checks that
-// the model serialises and deserialises into a second model with bit-identical predictions.
+// the model serialises and deserialises into a second model with bit-identical predictions; then
+// the same stream in the default configuration (OgpoeConfig{}, its fit workspace attached).
 // Exit 0 on success, 1 with a message on failure.
 #include <cmath>
 #include <cstddef>
@@ -20,13 +21,16 @@ namespace {
 constexpr const char* kProgram = "consumer_shapes";
 constexpr int kTrain = 400;
 constexpr int kBatch = 20;
-constexpr int kTest = 161;           // x = -4, -3.95, ..., 4
-constexpr double kRmseBound = 0.05;  // noise std 0.058; measured 0.013
+constexpr int kTest = 161;                  // x = -4, -3.95, ..., 4
+constexpr double kRmseBound = 0.05;         // noise std 0.058; measured 0.013
+constexpr double kRmseBoundDefault = 0.05;  // measured 0.014 (2026-12-21)
 using Model = ogpoe::OgpoeModel<1, 10, 1, 32, 200>;
 
 // Models are large (fixed capacity, nothing allocated): static storage, not the stack.
 Model g_model;
 Model g_loaded;
+Model g_default;
+Model::HyperFit g_fit;  // the default configuration's reservoir-fit workspace (2.6 MB)
 
 }  // namespace
 
@@ -83,7 +87,10 @@ int main() {
   std::vector<std::uint8_t> blob(size), again(size);
   if (size == 0 || g_model.serialize(blob.data(), blob.size()) != size)
     return fail(kProgram, "serialize()");
-  if (g_loaded.deserialize(blob.data(), blob.size()) != ogpoe::Status::Ok)
+  // The prediction settings that are not serialised (fusion_nearest, the mean function) are the
+  // loading model's: configure it as the writer was, then load.
+  if (g_loaded.configure(config) != ogpoe::Status::Ok ||
+      g_loaded.deserialize(blob.data(), blob.size()) != ogpoe::Status::Ok)
     return fail(kProgram, "deserialize()");
   if (g_loaded.experts() != g_model.experts() || g_loaded.samples() != g_model.samples())
     return fail(kProgram, "the loaded model has other experts or counters");
@@ -100,6 +107,42 @@ int main() {
     return fail(kProgram, "the deserialised model serialises differently");
   std::printf("%s: serialised %zu bytes; the deserialised model predicts identically\n", kProgram,
               size);
+
+  // The default configuration (OgpoeConfig{}): only the input scaling is set. It needs the
+  // reservoir fit's workspace, and its fits are deferred: served here, right after the batch.
+  Model::Config defaults;
+  defaults.input_scale(0) = 2.3;
+  if (g_default.add_batch(&x[0], &y[0], kBatch) != ogpoe::Status::InvalidArgument)
+    return fail(kProgram, "the default configuration learnt without its fit workspace");
+  g_default.attach_hyper_fit(&g_fit);
+  if (g_default.configure(defaults) != ogpoe::Status::Ok)
+    return fail(kProgram, "configure() of the default configuration");
+  int fits = 0;
+  for (int b = 0; b < kTrain / kBatch; ++b) {
+    const std::size_t off = static_cast<std::size_t>(b * kBatch);
+    ogpoe::BatchReport report;
+    if (g_default.add_batch(&x[off], &y[off], kBatch, &report) != ogpoe::Status::Ok)
+      return fail(kProgram, "add_batch() in the default configuration");
+    if (report.hyper_fit_requested) {
+      if (g_fit.run() != ogpoe::Status::Ok || g_default.adopt_hyper_fit() != ogpoe::Status::Ok)
+        return fail(kProgram, "the reservoir fit");
+      ++fits;
+    }
+  }
+  se = 0.0;
+  for (int i = 0; i < kTest; ++i) {
+    const double xt = -4.0 + 8.0 * i / (kTest - 1);
+    const double mean = g_default.predict(&xt).mean(0);
+    if (!std::isfinite(mean)) return fail(kProgram, "non-finite prediction (default)");
+    se += (mean - consumer::sinc(xt)) * (mean - consumer::sinc(xt));
+  }
+  const double rmse_default = std::sqrt(se / kTest);
+  std::printf(
+      "%s: default configuration: %d experts, %d reservoir fits, test RMSE %.4f (bound "
+      "%.2f)\n",
+      kProgram, g_default.experts(), fits, rmse_default, kRmseBoundDefault);
+  if (fits < 1 || !(rmse_default < kRmseBoundDefault))
+    return fail(kProgram, "the default configuration's RMSE above the bound");
   std::printf("%s: passed\n", kProgram);
   return 0;
 }
