@@ -18,13 +18,18 @@ target_compile_definitions(ogpoe_sarcos_test_mat_to_csv PRIVATE
 # Issue 14's robust configuration (docs/results/robots.md): the first 3,000 real-SARCOS rows and
 # a simulated Panda stream, each against linear least squares. Measured 2026-12-18 (this machine):
 # SARCOS K 335, held-out nMSE 0.00028, prequential 0.2175; Panda K 153, held-out nMSE 0.195.
-# Bounds: ~60 % margin on the small SARCOS value, ~20 % on the others.
+# Bounds: ~60 % margin on the small SARCOS value, ~20 % on the others. The default configuration
+# (OgpoeConfig's defaults), measured 2026-12-21: SARCOS K 351, held-out 0.00050, prequential
+# 0.344 (lambda 1: 0.00117, lambda 8: 0.0220; linear 0.0515); Panda K 153, held-out 0.221
+# (lambda 1: 0.263, lambda 8: 0.208; linear 0.413). The same margins.
 if(TARGET ogpoe_arm)
   target_link_libraries(ogpoe_sarcos_test_robust_regression PRIVATE ogpoe::arm)
   target_compile_definitions(ogpoe_sarcos_test_robust_regression PRIVATE
     OGPOE_SARCOS_DATA_DIR="${OGPOE_SARCOS_DATA_DIR}"
     OGPOE_ROBUST_SARCOS_NMSE_HELD_BOUND=0.00045 OGPOE_ROBUST_SARCOS_PREQ_NMSE_BOUND=0.27
-    OGPOE_ROBUST_PANDA_NMSE_HELD_BOUND=0.235)
+    OGPOE_ROBUST_PANDA_NMSE_HELD_BOUND=0.235
+    OGPOE_DEFAULT_SARCOS_NMSE_HELD_BOUND=0.0008 OGPOE_DEFAULT_SARCOS_PREQ_NMSE_BOUND=0.42
+    OGPOE_DEFAULT_PANDA_NMSE_HELD_BOUND=0.27)
 else()
   set_target_properties(ogpoe_sarcos_test_robust_regression PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()

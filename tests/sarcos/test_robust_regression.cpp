@@ -1,5 +1,6 @@
 // Issue 14's robust configuration (ogpoe-sarcos --variants robust, ogpoe-stream --config robust;
-// docs/results/robots.md) on two CI-sized streams: the first 3,000 real-SARCOS rows (skipped
+// docs/results/robots.md) and the default configuration (OgpoeConfig's defaults) on two CI-sized
+// streams: the first 3,000 real-SARCOS rows (skipped
 // with a reason without the data) and a simulated Franka Panda stream generated here (sim/arm:
 // 3,000 training rows, 1,000 test rows that vary the training motions). Bounds are measured
 // values plus a margin (tests/sarcos/CMakeLists.txt). And the robustness claim itself: at the
@@ -27,6 +28,16 @@ std::string data_dir() {
   if (const char* e = std::getenv("OGPOE_DATA_DIR"); e != nullptr && *e != '\0') return e;
   if (std::string(OGPOE_SARCOS_DATA_DIR).size() > 0) return OGPOE_SARCOS_DATA_DIR;
   return "/work/shared/data";
+}
+
+// The default configuration (OgpoeConfig's defaults; ogpoe-sarcos --variants default), at a
+// given lambda for the robustness checks.
+sarcos::StreamOptions default_config(double lambda = 1.5) {
+  sarcos::StreamOptions o = sarcos::default_options();
+  o.lambda = lambda;
+  o.prequential = true;
+  o.all_fusions = false;
+  return o;
 }
 
 sarcos::StreamOptions robust(double lambda) {
@@ -105,6 +116,33 @@ TEST(RobustRegression, SimulatedPandaAndNeverWorseThanLinearAtLambda1) {
   check("panda robust", r, ls);
   EXPECT_LT(r.fusion_scores[0].second.nmse_held[0], OGPOE_ROBUST_PANDA_NMSE_HELD_BOUND);
   check("panda robust", sarcos::run_m50_r1(ds, robust(1.0)), ls);
+}
+
+// The default configuration on the same streams: bounds from its measurements (CMakeLists.txt),
+// and not worse than linear least squares at lambda 1 and 8 on both streams.
+TEST(DefaultRegression, SarcosFirst3000RowsAndNeverWorseThanLinearAtLambda1And8) {
+  sarcos::DataSet ds;
+  std::string err;
+  if (!sarcos::load_data_set(data_dir(), "real", ds, err)) GTEST_SKIP() << err;
+  sarcos::truncate_train(ds, 3000);
+  sarcos::truncate_test(ds, 1200);
+  const double ls = linear_nmse(ds);
+  const sarcos::StreamResult r = sarcos::run_m50_r1(ds, default_config());
+  check("sarcos default", r, ls);
+  EXPECT_LT(r.fusion_scores[0].second.nmse_held[0], OGPOE_DEFAULT_SARCOS_NMSE_HELD_BOUND);
+  EXPECT_LT(r.preq_nmse[0], OGPOE_DEFAULT_SARCOS_PREQ_NMSE_BOUND);
+  for (double lambda : {1.0, 8.0})
+    check("sarcos default", sarcos::run_m50_r1(ds, default_config(lambda)), ls);
+}
+
+TEST(DefaultRegression, SimulatedPandaAndNeverWorseThanLinearAtLambda1And8) {
+  const sarcos::DataSet ds = panda_stream();
+  const double ls = linear_nmse(ds);
+  const sarcos::StreamResult r = sarcos::run_m50_r1(ds, default_config());
+  check("panda default", r, ls);
+  EXPECT_LT(r.fusion_scores[0].second.nmse_held[0], OGPOE_DEFAULT_PANDA_NMSE_HELD_BOUND);
+  for (double lambda : {1.0, 8.0})
+    check("panda default", sarcos::run_m50_r1(ds, default_config(lambda)), ls);
 }
 
 }  // namespace
