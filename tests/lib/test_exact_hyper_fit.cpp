@@ -1,6 +1,6 @@
 // The exact-GP hyperparameter fit of the reservoir (sparse_gp/exact_hyper_fit.hpp): its NLML
 // against a dense Eigen evaluation of GPML eq. 2.30, its gradient against central differences
-// over seeds, and the fit against known generating hyperparameters.
+// over seeds, the fit against known generating hyperparameters, and the optional prior.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -136,6 +136,52 @@ TEST(ExactHyperFit, RecoversGeneratingHyperparameters) {
   EXPECT_GT(l1, l0);
   EXPECT_GT(l2, 3.0 * l0) << "the irrelevant input gets a long lengthscale";
   EXPECT_LT(std::exp(theta.log_sn2), 0.05);  // true noise variance 0.0025
+}
+
+// The prior on log theta (set_prior; the reservoir fit's ExpertFitOptions::log_prior_std): the
+// objective is the NLML plus 1/2 |x - mu|^2 / s^2, both over n R; its gradient matches central
+// differences; a tight prior holds the fit at its mean, a loose one lets the data decide.
+TEST(ExactHyperFit, ThePriorAddsItsPenaltyAndGradientAndPullsTheFitToItsMean) {
+  static Fit fit;
+  static Solver solver;
+  const int n = 30;
+  const Data d = make_data(5, n);
+  ogpoe::GpHyperparameters<kD> mean;
+  mean.kernel.log_sf2 = 0.3;
+  mean.kernel.log_ell << 0.2, -0.1, 0.4;
+  mean.log_sn2 = -2.0;
+  ogpoe::ExpertFitOptions o;
+  ogpoe::GpHyperparameters<kD> theta = mean;
+  ASSERT_EQ(solver.fit(fit, d.X.data(), d.Y.data(), n, o, theta, 1), ogpoe::Status::Ok);
+  Eigen::Matrix<double, kD + 2, 1> x, mu, g0, g1, gd;
+  x << 0.1, 0.5, -0.3, 0.0, -3.0;
+  mu << mean.kernel.log_sf2, mean.kernel.log_ell, mean.log_sn2;
+  const double s = 0.7;
+  const double f0 = fit.nlml(x, g0);
+  fit.set_prior(mean, s);
+  const double f1 = fit.nlml(x, g1);
+  const double scale = 1.0 / (n * kR);
+  EXPECT_NEAR(f1 - f0, 0.5 * (x - mu).squaredNorm() / (s * s) * scale, 1e-12);
+  for (int i = 0; i < kD + 2; ++i) {
+    EXPECT_NEAR(g1(i) - g0(i), (x(i) - mu(i)) / (s * s) * scale, 1e-12) << i;
+    const double h = 1e-5;
+    Eigen::Matrix<double, kD + 2, 1> xp = x, xm = x;
+    xp(i) += h;
+    xm(i) -= h;
+    const double fd = (fit.nlml(xp, gd) - fit.nlml(xm, gd)) / (2.0 * h);
+    EXPECT_NEAR(g1(i), fd, 1e-6 * (1.0 + std::fabs(fd))) << "coordinate " << i;
+  }
+  // Tight (s = 1e-3): the fit stays at the mean. Off again (s = 0): the ML fit moves away.
+  fit.set_prior(mean, 1e-3);
+  theta = mean;
+  theta.log_sn2 = -4.0;  // start away from the mean
+  ASSERT_EQ(solver.fit(fit, d.X.data(), d.Y.data(), n, o, theta, 100), ogpoe::Status::Ok);
+  EXPECT_NEAR(theta.log_sn2, mean.log_sn2, 1e-2);
+  EXPECT_NEAR(theta.kernel.log_ell(0), mean.kernel.log_ell(0), 1e-2);
+  fit.set_prior(mean, 0.0);
+  theta = mean;
+  ASSERT_EQ(solver.fit(fit, d.X.data(), d.Y.data(), n, o, theta, 100), ogpoe::Status::Ok);
+  EXPECT_GT(std::fabs(theta.log_sn2 - mean.log_sn2), 0.5) << "the data's noise is 0.01, not e^-2";
 }
 
 TEST(ExactHyperFit, BadArgumentsChangeNothing) {

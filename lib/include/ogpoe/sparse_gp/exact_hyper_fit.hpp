@@ -84,6 +84,13 @@ class ExactHyperFit {
   /// definite. Public for the gradient test.
   double nlml(const Vec& x, Vec& g) noexcept;
 
+  /// A Gaussian prior on log theta centred on `mean` with standard deviation `std` per component
+  /// (MAP instead of ML-II: the objective adds 1/2 |log theta - log mean|^2 / std^2, over n R like
+  /// the NLML); std <= 0: none (the default).
+  void set_prior(const GpHyperparameters<D>& mean, double std) noexcept {
+    pack(mean, prior_mean_);
+    prior_precision_ = std > 0.0 ? 1.0 / (std * std) : 0.0;
+  }
   int evaluations() const noexcept { return evaluations_; }
   /// NLML / (n R) at the theta of the last successful fit.
   double value() const noexcept { return value_; }
@@ -110,6 +117,8 @@ class ExactHyperFit {
   int evaluations_ = 0;
   double value_ = 0.0;
   double jitter_ = 1e-6;
+  Vec prior_mean_ = Vec::Zero();
+  double prior_precision_ = 0.0;
   double Kf_[static_cast<std::size_t>(N) * N];  ///< signal part sf2 exp(-r^2/2)
   double L_[static_cast<std::size_t>(N) * N];   ///< Cholesky factor L, then L^-1 in place
   double alpha_[static_cast<std::size_t>(N) * R];
@@ -216,9 +225,15 @@ double ExactHyperFit<D, R, N>::nlml(const Vec& x, Vec& g) noexcept {
     }
   }
   g(D + 1) = 0.5 * sn2 * trace_w;
+  double prior = 0.0;
+  if (prior_precision_ > 0.0) {
+    const Vec dx = x - prior_mean_;
+    prior = 0.5 * prior_precision_ * dx.squaredNorm();
+    g += prior_precision_ * dx;
+  }
   const double scale = 1.0 / (static_cast<double>(n) * R);
   g *= scale;
-  return value * scale;
+  return (value + prior) * scale;
 }
 
 }  // namespace ogpoe

@@ -47,6 +47,7 @@ class ReservoirFit {
   /// off to their bounds over the refits). OptimizerFailed when neither start gave a finite NLML.
   Status run() noexcept {
     GpHyperparameters<D> cold = cold_, warm = warm_;
+    fit_.set_prior(cold_, bounds_.log_prior_std);
     const bool cold_ok = fit_.fit(X_.data(), Y_.data(), n_, bounds_, cold, solver_, x_, lower_,
                                   upper_, evaluations_) == Status::Ok;
     const double cold_value = cold_ok ? fit_.value() : std::numeric_limits<double>::infinity();

@@ -61,7 +61,8 @@ struct ExpertFitOptions {
   double noise_variance_lower = 1e-6;  ///< the noise floor
   double noise_variance_upper = 1e1;
   /// Standard deviation of the weak Gaussian priors on each log hyperparameter, centred on the
-  /// values the expert had before the update (0 disables them).
+  /// values the expert had before the update (0 disables them). The reservoir fit takes it too,
+  /// centred on its cold start (docs/math.md eq. H4).
   double log_prior_std = 0.0;
   /// Inducing inputs are boxed to the data's bounding box widened by this margin [input units].
   double inducing_margin = std::numeric_limits<double>::infinity();
