@@ -47,7 +47,7 @@ const char* stream_usage() {
          "                    [--hyper-from-reservoir] [--reservoir-rows N] [--novelty V]\n"
          "                    [--defer-fit] [--retrain]\n"
          "                    [--config default|paper|robust|reservoir]\n"
-         "                    [--forgetting G] [--greedy-z]\n"
+         "                    [--forgetting G] [--greedy-z] [--prior-std S]\n"
          "  --config default (without --config): lambda 1.5 (standardised units), theta shared\n"
          "  after min(50 D, 1000) samples (--shared-after), fitted on a 400-row reservoir\n"
          "  (--hyper-from-reservoir --reservoir-rows 400) at that count and each doubling,\n"
@@ -165,6 +165,12 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
       }
     } else if (k == "--greedy-z") {
       a.greedy_z = true;
+    } else if (k == "--prior-std") {
+      if (!value(v)) return false;
+      if (!parse_double(v, a.prior_std) || !(a.prior_std >= 0.0) || !std::isfinite(a.prior_std)) {
+        error = "--prior-std must be a number >= 0";
+        return false;
+      }
     } else if (k == "--forgetting") {
       if (!value(v)) return false;
       if (!parse_double(v, a.forgetting) || !(a.forgetting > 0.0 && a.forgetting <= 1.0)) {

@@ -35,6 +35,7 @@ struct StreamArgs {
   bool defer_fit = false;             ///< --defer-fit: the reservoir fit outside the update
   bool retrain = false;     ///< --retrain: a fit while the reservoir holds the stream retrains
   double novelty = 0.0;     ///< --novelty V: novelty splits at V x prior variance
+  double prior_std = 0.0;   ///< --prior-std S: priors on log theta (ExpertFitOptions::log_prior_std)
   double forgetting = 1.0;  ///< --forgetting G in (0, 1]: per-sample forgetting
   bool greedy_z = false;    ///< --greedy-z: L-BFGS-B moves theta only
   /// --config default (without --config: OgpoeConfig's defaults, docs/stream.md: reservoir with

@@ -92,6 +92,7 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   cfg.reservoir_rows = a.reservoir_rows;
   cfg.reservoir_fit_deferred = a.defer_fit;
   cfg.reservoir_retrain = a.retrain;
+  cfg.fit.log_prior_std = a.prior_std;
   std::unique_ptr<typename Model::HyperFit> hyper_fit;  // the reservoir fit's workspace
   if (a.hyper_from_reservoir) {
     hyper_fit = std::make_unique<typename Model::HyperFit>();
