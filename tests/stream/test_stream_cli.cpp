@@ -178,7 +178,7 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
   EXPECT_EQ(json_number(last, "samples"), 500) << last;
   r = run(base +
           " --lambda 0.5 --capacity-policy grow --novelty 0.2 --lambda-lengthscales 2 "
-          "--hyper-from-reservoir --shared-after 100 --forgetting 0.999 --greedy-z");
+          "--hyper-from-reservoir --shared-after 100 --forgetting 0.999 --greedy-z --prior-std 1");
   EXPECT_EQ(r.status, 0) << r.err_tail;
   // --config reservoir: the deferred 400-row fit (its fits need W = 1,000 samples; the toy has
   // 500, so --shared-after 100 makes them run at 100, 200 and 400). The toy is sorted in x, which
@@ -201,7 +201,7 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
        {" --config fast", " --lambda 0.5 --capacity-policy merge", " --lambda 0.5 --novelty 1.5",
         " --lambda 0.5 --lambda-lengthscales -1", " --lambda 0.5 --forgetting 0",
         " --lambda 0.5 --forgetting 1.5", " --config reservoir --reservoir-rows 1",
-        " --config reservoir --reservoir-rows 401"}) {
+        " --config reservoir --reservoir-rows 401", " --prior-std -1", " --prior-std nan"}) {
     r = run(base + bad);
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_FALSE(r.err_tail.empty()) << bad;
