@@ -33,9 +33,9 @@ struct StreamArgs {
   bool hyper_from_reservoir = false;  ///< --hyper-from-reservoir: shared theta from a reservoir
   int reservoir_rows = 0;             ///< --reservoir-rows N: its rows (2-400; 0: 100, or 400)
   bool defer_fit = false;             ///< --defer-fit: the reservoir fit outside the update
-  bool retrain = false;     ///< --retrain: a fit while the reservoir holds the stream retrains
-  double novelty = 0.0;     ///< --novelty V: novelty splits at V x prior variance
-  double prior_std = 0.0;   ///< --prior-std S: priors on log theta (ExpertFitOptions::log_prior_std)
+  bool retrain = false;    ///< --retrain: a fit while the reservoir holds the stream retrains
+  double novelty = 0.0;    ///< --novelty V: novelty splits at V x prior variance
+  double prior_std = 0.0;  ///< --prior-std S: priors on log theta (ExpertFitOptions::log_prior_std)
   double forgetting = 1.0;  ///< --forgetting G in (0, 1]: per-sample forgetting
   bool greedy_z = false;    ///< --greedy-z: L-BFGS-B moves theta only
   /// --config default (without --config: OgpoeConfig's defaults, docs/stream.md: reservoir with
