@@ -122,7 +122,7 @@ inline StreamOptions default_options() {
   StreamOptions o = reservoir_options(1.5);
   o.name = "default";
   o.reservoir_retrain = true;
-  o.shared_hyper_after = std::min(50L * kInputs, 1000L);
+  o.shared_hyper_after = ogpoe::OgpoeConfig<kInputs, 1>::kDefaultWarmUp;
   return o;
 }
 

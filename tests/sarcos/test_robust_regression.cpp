@@ -84,6 +84,15 @@ sarcos::DataSet panda_stream() {
   return ds;
 }
 
+// The first 3,000 real-SARCOS training rows and the first 1,200 test rows; false (with why) when
+// the data is not there.
+bool sarcos_first_3000(sarcos::DataSet& ds, std::string& err) {
+  if (!sarcos::load_data_set(data_dir(), "real", ds, err)) return false;
+  sarcos::truncate_train(ds, 3000);
+  sarcos::truncate_test(ds, 1200);
+  return true;
+}
+
 void check(const char* what, const sarcos::StreamResult& r, double ls) {
   const auto& s = r.fusion_scores[0].second;
   std::printf("%s lambda %g: K %d, hits %ld, held-out nMSE %.5f, prequential %.4f (linear %.4f)\n",
@@ -97,9 +106,7 @@ void check(const char* what, const sarcos::StreamResult& r, double ls) {
 TEST(RobustRegression, SarcosFirst3000RowsAndNeverWorseThanLinearAtLambda1And8) {
   sarcos::DataSet ds;
   std::string err;
-  if (!sarcos::load_data_set(data_dir(), "real", ds, err)) GTEST_SKIP() << err;
-  sarcos::truncate_train(ds, 3000);
-  sarcos::truncate_test(ds, 1200);
+  if (!sarcos_first_3000(ds, err)) GTEST_SKIP() << err;
   const double ls = linear_nmse(ds);
   const sarcos::StreamResult r = sarcos::run_m50_r1(ds, robust(1.5));
   check("sarcos robust", r, ls);
@@ -123,9 +130,7 @@ TEST(RobustRegression, SimulatedPandaAndNeverWorseThanLinearAtLambda1) {
 TEST(DefaultRegression, SarcosFirst3000RowsAndNeverWorseThanLinearAtLambda1And8) {
   sarcos::DataSet ds;
   std::string err;
-  if (!sarcos::load_data_set(data_dir(), "real", ds, err)) GTEST_SKIP() << err;
-  sarcos::truncate_train(ds, 3000);
-  sarcos::truncate_test(ds, 1200);
+  if (!sarcos_first_3000(ds, err)) GTEST_SKIP() << err;
   const double ls = linear_nmse(ds);
   const sarcos::StreamResult r = sarcos::run_m50_r1(ds, default_config());
   check("sarcos default", r, ls);

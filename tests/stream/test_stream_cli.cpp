@@ -211,7 +211,8 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
 // Issue 14: without --config the tool runs the default configuration (OgpoeConfig's defaults):
 // no model flag is needed beyond the shape, and --lambda is optional. On the toy (sorted in x,
 // D = 1: the first fit at 50 samples, the experts retrained until the reservoir's 400 rows are
-// full) measured 2026-12-21: RMSE 0.063-0.096 on four sorted toy streams.
+// full) measured 2026-12-22: RMSE 0.074 (15 experts) on this toy; 0.063-0.087 on the four
+// 500-sample sorted toys of scripts/robots/lowd_streams.py.
 TEST(StreamCli, TheDefaultConfigurationNeedsNoModelFlags) {
   const std::string train = write_toy("toy_train4.csv", true),
                     test = write_toy("toy_test4.csv", false);
@@ -220,6 +221,8 @@ TEST(StreamCli, TheDefaultConfigurationNeedsNoModelFlags) {
   ToolRun r = run(base);
   ASSERT_EQ(r.status, 0) << r.err_tail;
   const std::string def = last_line(r.out);
+  std::printf("default configuration on the toy: RMSE %.4f, %g experts\n", json_number(def, "rmse"),
+              json_number(def, "experts"));
   EXPECT_LT(json_number(def, "rmse"), 0.11) << def;
   EXPECT_EQ(json_number(def, "capacity_hits"), 0) << def;
   EXPECT_EQ(json_number(def, "samples"), 500) << def;

@@ -61,12 +61,14 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
       K * sizeof(ogpoe::GpPredictor<D, M, R>) + kDouble * static_cast<std::size_t>(D * K + 2 * D),
       128);
   // The model: K experts + K predictors + one trainer + batch buffers (2 D N + 2 R N) + means,
-  // and the reservoir of the shared theta (issue 14): its rows ((D + R) n_r); its exact fit's
-  // workspace is the caller's (OgpoeModel::HyperFit, attach_hyper_fit).
+  // and the reservoir of the shared theta (issue 14): its rows ((D + R) n_r) and their cluster
+  // when the experts are retrained from it (n_r ints); its exact fit's workspace is the caller's
+  // (OgpoeModel::HyperFit, attach_hyper_fit).
   constexpr int nr = SarcosModel::kReservoir;
   const std::size_t model_payload =
       K * (sizeof(SarcosExpert) + sizeof(ogpoe::GpPredictor<D, M, R>)) + sizeof(SarcosTrainer) +
-      kDouble * static_cast<std::size_t>(2 * D * N + 2 * R * N + D * K + D * M + K + (D + R) * nr);
+      kDouble * static_cast<std::size_t>(2 * D * N + 2 * R * N + D * K + D * M + K + (D + R) * nr) +
+      sizeof(int) * static_cast<std::size_t>(nr);
   expect_between<SarcosModel>("OgpoeModel<21,50,1,16,200>", model_payload, 4096);
   // The reservoir fit's workspace (the caller's): the exact fit's K_f and L (n_r^2 each), alpha
   // (R n_r), one column of L^-1 and 1/l^2; the job's copy of the reservoir ((D + R) n_r); its own
@@ -81,7 +83,8 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
            sizeof(ogpoe::GpPredictor<kCtrD, kCtrM, kCtrR>)) +
       sizeof(ogpoe::ExpertTrainer<kCtrD, kCtrM, kCtrR, N>) +
       kDouble * static_cast<std::size_t>(2 * kCtrD * N + 2 * kCtrR * N + kCtrD * K + kCtrD * kCtrM +
-                                         K + (kCtrD + kCtrR) * nr);
+                                         K + (kCtrD + kCtrR) * nr) +
+      sizeof(int) * static_cast<std::size_t>(nr);
   expect_between<CtrModel>("OgpoeModel<6,25,3,16,200>", ctr_payload, 4096);
   // The trainer is the bound, the optimiser and the inducing selection over M + N candidates;
   // absolute caps keep the documented totals honest (docs/wcet.md).

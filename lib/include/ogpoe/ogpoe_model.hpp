@@ -228,7 +228,8 @@ class OgpoeModel {
   Status configure(const Config& c) noexcept;
 
   /// The workspace of the reservoir fit (shared_hyper_from_reservoir), owned by the caller and
-  /// used only inside add_batch(); attach it before configure() or deserialize(). Models used one
+  /// used by add_batch() (inline fits), by its run() (deferred fits, on any thread) and by
+  /// adopt_hyper_fit(); attach it before configure() or deserialize(). Models used one
   /// at a time may share one. A copy of the model shares its workspace.
   void attach_hyper_fit(HyperFit* fit) noexcept { hyper_fit_ = fit; }
 
@@ -411,6 +412,7 @@ class OgpoeModel {
   Eigen::Matrix<double, D, kReservoir> Xr_ = Eigen::Matrix<double, D, kReservoir>::Zero();
   Eigen::Matrix<double, R, kReservoir> Yr_ = Eigen::Matrix<double, R, kReservoir>::Zero();
   HyperFit* hyper_fit_ = nullptr;  ///< the caller's (attach_hyper_fit)
+  int reservoir_cluster_[static_cast<std::size_t>(kReservoir)] = {};  ///< retraining's assignment
   Eigen::Matrix<double, D, M> initial_Z_ = Eigen::Matrix<double, D, M>::Zero();
   bool has_initial_Z_ = false;
   Counters counters_;
@@ -774,6 +776,8 @@ template <int D, int M, int R, int K, int MaxBatch>
 void OgpoeModel<D, M, R, K, MaxBatch>::retrain_from_reservoir() noexcept {
   const int rows = static_cast<int>(counters_.reservoir_fill);
   const int count = dp_.count();
+  double d2 = 0.0;
+  for (int j = 0; j < rows; ++j) reservoir_cluster_[j] = nearest_among(Xr_.col(j), count, d2);
   for (int k = 0; k < count; ++k) {
     Expert& e = experts_[k];
     const Expert before = e;
@@ -781,8 +785,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::retrain_from_reservoir() noexcept {
     int m = 0;
     for (int j = 0; j <= rows && !failed; ++j) {
       if (j < rows) {
-        double d2 = 0.0;
-        if (nearest_among(Xr_.col(j), count, d2) != k) continue;
+        if (reservoir_cluster_[j] != k) continue;
         Xb_.col(m) = Xr_.col(j);
         Yb_.col(m) = Yr_.col(j);
         ++m;

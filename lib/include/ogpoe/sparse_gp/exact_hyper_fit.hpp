@@ -28,9 +28,9 @@ class ExactHyperFit {
   /// kernel) from `theta` (updated in place on success), within the bounds of `o`
   /// (infinite bounds are clamped to e^{+-20}). Returns InvalidArgument for n outside [2, N],
   /// OptimizerFailed when no finite NLML was found; theta is then unchanged.
-  /// The solver and its vectors are borrowed: any L-BFGS-B with NOpt >= D + 2 variables, the
-  /// coordinates beyond theta held at 0. The model lends its expert trainer's, so that no second
-  /// solver size is compiled or stored (docs/CONTRIBUTING.md, "Build time").
+  /// The solver and its vectors are the caller's: any L-BFGS-B with NOpt >= D + 2 variables, the
+  /// coordinates beyond theta held at 0. ReservoirFit passes one of the expert trainer's size, so
+  /// that no second solver size is compiled (docs/CONTRIBUTING.md, "Build time").
   template <int NOpt>
   Status fit(const double* X, const double* Y, int n, const ExpertFitOptions& o,
              GpHyperparameters<D>& theta, Lbfgsb<NOpt>& solver, Eigen::Matrix<double, NOpt, 1>& x,
