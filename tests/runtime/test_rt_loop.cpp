@@ -544,6 +544,9 @@ TEST(RtLoopAllocation, ZeroAllocationsWithTheMonotonicClock) {
   cfg.tracker_stale_ms = 10000;
   cfg.joint_stale_ms = 10000;
   cfg.init_timeout_ms = 100000;
+  // Allocation is under test here, not timing: under qemu or on a loaded machine 100 us periods
+  // overrun in runs, and the default limit (50 in a row) would fault the loop before 10^4 cycles.
+  cfg.max_consecutive_overruns = 0;
   MonotonicClock clock;
   LoopbackPlant plant(clock, 6, kHome);
   TestLearner learner;
