@@ -9,8 +9,19 @@ add_library(ogpoe::lib ALIAS ogpoe_lib)
 target_include_directories(ogpoe_lib INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ogpoe_lib INTERFACE Eigen3::Eigen)
+target_link_libraries(ogpoe_lib INTERFACE Eigen3::Eigen ogpoe_dense)
 target_compile_features(ogpoe_lib INTERFACE cxx_std_17)
+
+# ogpoe_dense — the level-3 kernels (ogpoe/dense/level3.hpp), compiled once for every shape: the
+# bound's products reach Eigen's drivers through them instead of as fixed-size expressions,
+# which GCC would instantiate again per shape (docs/CONTRIBUTING.md, "Build time").
+add_library(ogpoe_dense STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/dense/level3.cpp)
+add_library(ogpoe::dense ALIAS ogpoe_dense)
+set_target_properties(ogpoe_dense PROPERTIES EXPORT_NAME dense OUTPUT_NAME ogpoe_dense)
+target_include_directories(ogpoe_dense PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(ogpoe_dense PRIVATE Eigen3::Eigen)
+target_compile_features(ogpoe_dense PUBLIC cxx_std_17)
 
 # ogpoe::shapes — the shipped shapes compiled once (ogpoe/precompiled.hpp declares them extern).
 # Each entry is a trainer shape DxMxRxMaxBatch and, after the colon, the expert capacities K of
@@ -84,12 +95,14 @@ add_library(ogpoe_lib_objects STATIC ${OGPOE_LIB_SOURCES} ${shape_sources})
 add_library(ogpoe::shapes ALIAS ogpoe_lib_objects)
 set_target_properties(ogpoe_lib_objects PROPERTIES EXPORT_NAME shapes OUTPUT_NAME ogpoe_shapes)
 target_link_libraries(ogpoe_lib_objects PUBLIC ogpoe_lib)
-ogpoe_apply_warnings(ogpoe_lib_objects STRICT)
-target_compile_options(ogpoe_lib_objects PRIVATE -fno-exceptions -fno-rtti)
-# Stack frames of every compiled function (<object>.su): tests/wcet bounds the RT path's.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(ogpoe_lib_objects PRIVATE -fstack-usage)
-endif()
+foreach(archive ogpoe_lib_objects ogpoe_dense)
+  ogpoe_apply_warnings(${archive} STRICT)
+  target_compile_options(${archive} PRIVATE -fno-exceptions -fno-rtti)
+  # Stack frames of every compiled function (<object>.su): tests/wcet bounds the RT path's.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${archive} PRIVATE -fstack-usage)
+  endif()
+endforeach()
 # The check reads optimised code: at -O0 (Debug) Eigen's branches that are dead at every fixed
 # size are not folded away, so they still name the heap (and objdump needs minutes per object).
 # AddressSanitizer instruments every allocation site and links its own allocator: the objects
@@ -99,9 +112,11 @@ if(CMAKE_BUILD_TYPE STREQUAL "Debug")
 elseif("${CMAKE_CXX_FLAGS} ${OGPOE_SANITIZE}" MATCHES "address")
   message(STATUS "ogpoe: no-heap symbol check skipped under AddressSanitizer (it instruments the heap)")
 else()
-  add_custom_command(TARGET ogpoe_lib_objects POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP}
-            -DPYTHON=${Python3_EXECUTABLE} -DARCHIVE=$<TARGET_FILE:ogpoe_lib_objects>
-            -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake
-    COMMENT "Checking that lib/ references no heap or exception symbols" VERBATIM)
+  foreach(archive ogpoe_lib_objects ogpoe_dense)
+    add_custom_command(TARGET ${archive} POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP}
+              -DPYTHON=${Python3_EXECUTABLE} -DARCHIVE=$<TARGET_FILE:${archive}>
+              -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake
+      COMMENT "Checking that lib/ references no heap or exception symbols (${archive})" VERBATIM)
+  endforeach()
 endif()

@@ -46,11 +46,15 @@ add_test(NAME lib_no_heap_check_rejects_dynamic_eigen
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_fixture_uses_dynamic_eigen>
           -DOBJDUMP=${CMAKE_OBJDUMP} -DPYTHON=${Python3_EXECUTABLE}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake)
-set_tests_properties(lib_no_heap_symbols lib_no_heap_check_rejects_heap_user
+add_test(NAME lib_dense_no_heap_symbols
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_dense>
+          -DOBJDUMP=${CMAKE_OBJDUMP} -DPYTHON=${Python3_EXECUTABLE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake)
+set_tests_properties(lib_no_heap_symbols lib_dense_no_heap_symbols lib_no_heap_check_rejects_heap_user
   lib_no_heap_check_rejects_dynamic_eigen PROPERTIES LABELS lib)
 set_tests_properties(lib_no_heap_check_rejects_heap_user lib_no_heap_check_rejects_dynamic_eigen PROPERTIES
   PASS_REGULAR_EXPRESSION "lib/ must not use the heap or exceptions.*(malloc|operator new)")
 # Unoptimised code keeps Eigen's dead allocation branches (lib/CMakeLists.txt): not checked there.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  set_tests_properties(lib_no_heap_symbols PROPERTIES DISABLED TRUE)
+  set_tests_properties(lib_no_heap_symbols lib_dense_no_heap_symbols PROPERTIES DISABLED TRUE)
 endif()

@@ -18,6 +18,12 @@ using MatA = Eigen::Matrix<double, D, NA>;
 using MatB = Eigen::Matrix<double, D, NB>;
 using MatK = Eigen::Matrix<double, NA, NB>;
 
+// The adjoints' packing buffers (ogpoe/dense/level3.hpp), for every extent here (up to 10).
+ogpoe::dense::PackBuffers pack() {
+  static ogpoe::dense::PackStorage<ogpoe::dense::lhs_pack(D, 10), ogpoe::dense::rhs_pack(10, 10)> p;
+  return p.buffers();
+}
+
 Kernel random_kernel(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Kernel k;
@@ -71,7 +77,7 @@ TEST(SeArdKernel, AdjointMatchesCentralDifferencesOverSeeds) {
     MatB gB = MatB::Zero();
     Eigen::MatrixBase<MatA>* pA = &gA;
     Eigen::MatrixBase<MatB>* pB = &gB;
-    k.cross_adjoint(A, B, K, G, g_sf2, g_ell, pA, pB);
+    EXPECT_TRUE(k.cross_adjoint(A, B, K, G, g_sf2, g_ell, pA, pB, pack()));
 
     const double h = 1e-6;
     auto check = [&](double analytic, double plus, double minus, const char* what) {
@@ -122,7 +128,7 @@ TEST(SeArdKernel, PartialAdjointsEqualTheFullAdjoint) {
     MatB gB_full = MatB::Zero();
     Eigen::MatrixBase<MatA>* pA = &gA_full;
     Eigen::MatrixBase<MatB>* pB = &gB_full;
-    k.cross_adjoint(A, B, K, G, sf_full, ell_full, pA, pB);
+    EXPECT_TRUE(k.cross_adjoint(A, B, K, G, sf_full, ell_full, pA, pB, pack()));
     for (int mode = 0; mode < 3; ++mode) {
       double sf = 0.0;
       Kernel::Vector ell = Kernel::Vector::Zero();
@@ -130,7 +136,7 @@ TEST(SeArdKernel, PartialAdjointsEqualTheFullAdjoint) {
       MatB gB = MatB::Zero();
       Eigen::MatrixBase<MatA>* qA = mode == 0 ? &gA : nullptr;
       Eigen::MatrixBase<MatB>* qB = mode == 1 ? &gB : nullptr;
-      k.cross_adjoint(A, B, K, G, sf, ell, qA, qB);
+      EXPECT_TRUE(k.cross_adjoint(A, B, K, G, sf, ell, qA, qB, pack()));
       EXPECT_NEAR(sf, sf_full, 1e-13) << "mode " << mode;
       EXPECT_LT((ell - ell_full).cwiseAbs().maxCoeff(), 1e-12) << "mode " << mode;
       if (mode == 0) {
@@ -158,9 +164,9 @@ TEST(SeArdKernel, SelfAdjointEqualsTheSumOfBothArgumentsAndFiniteDifferences) {
     Kernel::Vector ell_ref = Kernel::Vector::Zero(), ell = Kernel::Vector::Zero();
     MatA g_ref = MatA::Zero(), g = MatA::Zero();
     Eigen::MatrixBase<MatA>* p_ref = &g_ref;
-    k.cross_adjoint(A, A, K, G, sf_ref, ell_ref, p_ref, p_ref);
+    EXPECT_TRUE(k.cross_adjoint(A, A, K, G, sf_ref, ell_ref, p_ref, p_ref, pack()));
     Eigen::MatrixBase<MatA>* p = &g;
-    k.self_adjoint(A, K, G, sf, ell, p);
+    EXPECT_TRUE(k.self_adjoint(A, K, G, sf, ell, p, pack()));
     EXPECT_NEAR(sf, sf_ref, 1e-12);
     EXPECT_LT((ell - ell_ref).cwiseAbs().maxCoeff(), 1e-11);
     EXPECT_LT((g - g_ref).cwiseAbs().maxCoeff(), 1e-11);
@@ -209,9 +215,10 @@ TEST(SeArdKernel, AdjointOnBlocksOfLargerStorageEqualsFixedSize) {
   Eigen::MatrixBase<MatA>* p1 = &g1;
   Eigen::MatrixBase<MatA>* p2 = &g2;
   Eigen::MatrixBase<MatB>* none = nullptr;
-  k.cross_adjoint(A, B, K, G, sf1, e1, p1, none);
-  k.cross_adjoint(A, Bstore.leftCols(NB), Kstore.leftCols(NB), Gstore.leftCols(NB), sf2, e2, p2,
-                  static_cast<Eigen::MatrixBase<Eigen::Matrix<double, D, 10>>*>(nullptr));
+  EXPECT_TRUE(k.cross_adjoint(A, B, K, G, sf1, e1, p1, none, pack()));
+  EXPECT_TRUE(k.cross_adjoint(
+      A, Bstore.leftCols(NB), Kstore.leftCols(NB), Gstore.leftCols(NB), sf2, e2, p2,
+      static_cast<Eigen::MatrixBase<Eigen::Matrix<double, D, 10>>*>(nullptr), pack()));
   EXPECT_NEAR(sf1, sf2, 1e-13);
   EXPECT_LT((e1 - e2).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((g1 - g2).cwiseAbs().maxCoeff(), 1e-12);

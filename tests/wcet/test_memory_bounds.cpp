@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "ogpoe/dense/level3.hpp"
 #include "wcet_shapes.hpp"
 
 namespace {
@@ -29,9 +30,17 @@ constexpr std::size_t predictor_doubles(int D, int M, int R) {
 }
 // The bound's workspace: X (DN), Y (NR), Z_a (DM), P_a (M^2), H_a (MR), 18 M x M, 3 M x N,
 // 4 M x R, the residual (NR), const_a.
+constexpr int max2(int a, int b) {
+  return a > b ? a : b;
+}
+// The bound's matrices, plus the packing buffers of its level-3 kernels (ogpoe/dense/level3.hpp):
+// an lhs of max(M, D) x max(M, N, R) and an rhs of max(M, R) x max(M, N), each with the kernels'
+// slack.
 constexpr std::size_t bound_doubles(int D, int M, int R, int N) {
   return static_cast<std::size_t>(D * N + N * R + D * M + M * M + M * R + 18 * M * M + 3 * M * N +
-                                  4 * M * R + N * R + 1);
+                                  4 * M * R + N * R + 1) +
+         ogpoe::dense::lhs_pack(max2(M, D), max2(max2(M, N), R)) +
+         ogpoe::dense::rhs_pack(max2(M, R), max2(M, N));
 }
 
 template <class T>

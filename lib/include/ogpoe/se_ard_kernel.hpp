@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "ogpoe/dense/eigen_views.hpp"
+
 namespace ogpoe {
 
 /// Kernel exponents log sf2 - r^2/2 are floored here before exp. Far from the data they would
@@ -70,12 +72,16 @@ struct SeArdKernel {
   ///   K4  dL/db_dj      =  w_d ((A W)_dj - b_dj cs_j),          w_d = 1 / l_d^2.
   /// The cross term of K2 is a_d . (B W^T)_d = (A W)_d . b_d, so one D x na x nb product serves
   /// K2 and whichever of K3/K4 is asked for; both take two. Arguments may be fixed-size or blocks
-  /// of fixed-size storage (the temporaries then have a fixed maximum size: no heap).
+  /// of fixed-size storage (the temporaries then have a fixed maximum size: no heap). The products
+  /// go through the level-3 kernels with the caller's packing buffers, which must hold
+  /// lhs_pack(D, max(na, nb)) and rhs_pack(max(na, nb), max(na, nb)); false when they do not.
   template <class DA, class DB, class DK, class DG, class DGA, class DGB>
-  void cross_adjoint(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+  bool cross_adjoint(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                      const Eigen::MatrixBase<DK>& K, const Eigen::MatrixBase<DG>& G,
                      double& grad_log_sf2, Vector& grad_log_ell, Eigen::MatrixBase<DGA>* grad_A,
-                     Eigen::MatrixBase<DGB>* grad_B) const noexcept {
+                     Eigen::MatrixBase<DGB>* grad_B,
+                     const dense::PackBuffers& pack) const noexcept {
+    constexpr dense::Op kN = dense::Op::Plain;
     constexpr int RK = DK::RowsAtCompileTime, CK = DK::ColsAtCompileTime;
     constexpr int MRK = DK::MaxRowsAtCompileTime, MCK = DK::MaxColsAtCompileTime;
     const Mat<RK, CK, MRK, MCK> W = G.cwiseProduct(K);
@@ -87,28 +93,35 @@ struct SeArdKernel {
     for (int d = 0; d < D; ++d)
       quad(d) = A.row(d).array().square().matrix().dot(rs.transpose()) +
                 B.row(d).array().square().matrix().dot(cs);
+    bool ok = true;
     if (grad_A != nullptr || grad_B == nullptr) {
       Mat<D, RK, D, MRK> BWt;
-      BWt.noalias() = B.derived() * W.transpose();
+      BWt.resize(D, W.rows());
+      ok &= dense::gemm(1.0, dense::cview(B), kN, dense::cview(W), dense::Op::Transposed, 0.0,
+                        dense::view(BWt), pack);
       for (int d = 0; d < D; ++d) quad(d) -= 2.0 * A.row(d).dot(BWt.row(d));
       if (grad_A != nullptr)
         for (int d = 0; d < D; ++d)
           grad_A->row(d) -= w(d) * (A.row(d).cwiseProduct(rs.transpose()) - BWt.row(d));
       if (grad_B != nullptr) {
         Mat<D, CK, D, MCK> AW;
-        AW.noalias() = A.derived() * W;
+        AW.resize(D, W.cols());
+        ok &=
+            dense::gemm(1.0, dense::cview(A), kN, dense::cview(W), kN, 0.0, dense::view(AW), pack);
         for (int d = 0; d < D; ++d)
           grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
       }
     } else {
       Mat<D, CK, D, MCK> AW;
-      AW.noalias() = A.derived() * W;
+      AW.resize(D, W.cols());
+      ok &= dense::gemm(1.0, dense::cview(A), kN, dense::cview(W), kN, 0.0, dense::view(AW), pack);
       for (int d = 0; d < D; ++d) {
         quad(d) -= 2.0 * AW.row(d).dot(B.row(d));
         grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
       }
     }
     grad_log_ell += w.cwiseProduct(quad);
+    return ok;
   }
 
   /// Adjoint of K = cross(A, A) (both arguments the same points, e.g. K_bb = k(Z, Z)): K3 and K4
@@ -116,18 +129,21 @@ struct SeArdKernel {
   ///   dL/dlog sf2 = sum_ij W_ij,   dL/dlog l_d = w_d (sum_i a_di^2 s_i - (A S)_d . a_d),
   ///   dL/da_di    = w_d ((A S)_di - a_di s_i).
   /// One D x na x na product instead of the four of two cross_adjoint calls; exact for any G
-  /// (symmetry of G is not assumed).
+  /// (symmetry of G is not assumed). The product goes through the level-3 kernels as in
+  /// cross_adjoint (buffers of lhs_pack(D, na), rhs_pack(na, na)).
   template <class DA, class DK, class DG, class DGA>
-  void self_adjoint(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DK>& K,
+  bool self_adjoint(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DK>& K,
                     const Eigen::MatrixBase<DG>& G, double& grad_log_sf2, Vector& grad_log_ell,
-                    Eigen::MatrixBase<DGA>* grad_A) const noexcept {
+                    Eigen::MatrixBase<DGA>* grad_A, const dense::PackBuffers& pack) const noexcept {
     constexpr int RK = DK::RowsAtCompileTime, MRK = DK::MaxRowsAtCompileTime;
     Mat<RK, RK, MRK, MRK> S = G.cwiseProduct(K);
     grad_log_sf2 += S.sum();
     S += S.transpose().eval();
     const Mat<RK, 1, MRK, 1> s = S.rowwise().sum();
     Mat<D, RK, D, MRK> AS;
-    AS.noalias() = A.derived() * S;
+    AS.resize(D, S.rows());
+    const bool ok = dense::gemm(1.0, dense::cview(A), dense::Op::Plain, dense::cview(S),
+                                dense::Op::Plain, 0.0, dense::view(AS), pack);
     const Vector w = inverse_squared_lengthscales();
     for (int d = 0; d < D; ++d) {
       const double quad =
@@ -137,6 +153,7 @@ struct SeArdKernel {
     if (grad_A != nullptr)
       for (int d = 0; d < D; ++d)
         grad_A->row(d) += w(d) * (AS.row(d) - A.row(d).cwiseProduct(s.transpose()));
+    return ok;
   }
 
  private:

@@ -13,6 +13,7 @@
 #include <cstddef>
 
 #include "ogpoe/cholesky.hpp"
+#include "ogpoe/dense/eigen_views.hpp"
 #include "ogpoe/se_ard_kernel.hpp"
 #include "ogpoe/sparse_gp/types.hpp"
 #include "ogpoe/status.hpp"
@@ -123,9 +124,9 @@ class OnlineBound {
  private:
   /// alpha = A^-1 c (P1), A'^-1 into Apinv_, Cvar = L_b^-T (I - A'^-1) L_b^-1 = K^-1 - A^-1 (P2);
   /// leaves tmpMM_ = I - A'^-1 (G1 continues from it).
-  void alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept;
+  bool alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept;
   /// out = L_b^-T T L_b^-1 with triangular products (half the work of two general products).
-  void sandwich(const MatMM& T, MatMM& out) noexcept;
+  bool sandwich(const MatMM& T, MatMM& out) noexcept;
 
   MatDN X_ = MatDN::Zero();
   MatNR Yt_ = MatNR::Zero();
@@ -142,17 +143,31 @@ class OnlineBound {
   MatMN Kbf_, Psif_, Kbf_bar_;
   MatMR C_, u_, alpha_, tmpMR_;
   MatNR resid_;
+  // The level-3 kernels' packing buffers, sized for the largest operands of any product here
+  // (the kernel adjoints' included): an lhs of up to max(M, D) x max(M, MaxN, R) (or its
+  // transpose), an rhs of up to max(M, R) x max(M, MaxN).
+  static constexpr int kWide = M > MaxN ? M : MaxN;
+  dense::PackStorage<dense::lhs_pack(M > D ? M : D, kWide > R ? kWide : R),
+                     dense::rhs_pack(M > R ? M : R, kWide)>
+      pack_;
 };
 
 // Out of line (not implicitly inline): `extern template class OnlineBound<...>` in
 // ogpoe/precompiled.hpp then keeps the shipped shapes out of every other translation unit.
+// Every product goes through the level-3 kernels (ogpoe/dense/level3.hpp), compiled once for all
+// shapes; a kernel fails only on a shape or buffer mismatch, which this class rules out by
+// construction, and evaluate() then reports failure like a failed factorisation.
 template <int D, int M, int R, int MaxN>
 bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, const MatDM& Z,
                                           double jitter_relative, double& F,
                                           Gradient* grad) noexcept {
-  using Eigen::Lower;
+  using dense::cview;
+  using dense::Op;
+  using dense::view;
   using Eigen::StrictlyUpper;
-  using Eigen::Upper;
+  constexpr Op kN = Op::Plain;
+  constexpr Op kT = Op::Transposed;
+  const dense::PackBuffers pack = pack_.buffers();
   const SeArdKernel<D>& kern = theta.kernel;
   const double sf2 = kern.signal_variance();
   const double sn2 = theta.noise_variance();
@@ -162,11 +177,12 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   constexpr double Rd = static_cast<double>(R);
   constexpr double kLog2Pi = 1.8378770664093453;
   // The batch: the first n_ columns (rows of Y). Blocks of fixed-size storage keep a fixed
-  // maximum size, so Eigen's products use static workspaces (no heap).
+  // maximum size, so no heap.
   const auto X = X_.leftCols(n_);
   const auto Y = Yt_.topRows(n_);
   auto Kbf = Kbf_.leftCols(n_);
   auto Psif = Psif_.leftCols(n_);
+  bool ok = true;
 
   // B1: K_bb + jitter, its Cholesky factor and inverse factor (lower triangular).
   kern.cross(Z, Z, Kbb_);
@@ -174,37 +190,38 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   Lb_ = Kbb_;
   if (!cholesky_in_place(Lb_)) return false;
   Lbinv_.setIdentity();
-  Lb_.template triangularView<Lower>().solveInPlace(Lbinv_);
+  ok &= dense::trsm_left_lower(cview(Lb_), view(Lbinv_), pack);
 
   // B2: Psi_f = L_b^-1 K_bf / sn, G = Psi_f Psi_f' (+ Psi_a P_a Psi_a').
   kern.cross(Z, X, Kbf);
-  Psif.noalias() = Lbinv_.template triangularView<Lower>() * Kbf;
+  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kN, cview(Kbf), view(Psif), pack);
   Psif *= isn;
   // Symmetric rank-n update: half the work of the general product.
   Gf_.setZero();
-  Gf_.template selfadjointView<Lower>().rankUpdate(Psif);
+  ok &= dense::syrk_lower(1.0, cview(Psif), view(Gf_), pack);
   Gf_.template triangularView<StrictlyUpper>() = Gf_.transpose();
   G_ = Gf_;
-  C_.noalias() = isn2 * (Kbf * Y);  // B3: c = K_bf Y / sn2 + K_ba H_a
-  if (has_old_) {
+  ok &= dense::gemm(isn2, cview(Kbf), kN, cview(Y), kN, 0.0, view(C_), pack);  // B3
+  if (has_old_) {  // c = K_bf Y / sn2 + K_ba H_a
     if (shared_inducing_) {
       Kba_ = Kbb_;  // the same variables: Cov(u_b, u_a) = K_bb + jitter (set_shared_inducing)
     } else {
       kern.cross(Z, Za_, Kba_);
     }
-    Psia_.noalias() = Lbinv_.template triangularView<Lower>() * Kba_;
-    PsiaP_.noalias() = Psia_ * Pa_;
-    G_.noalias() += PsiaP_ * Psia_.transpose();
-    C_.noalias() += Kba_ * Ha_;
+    ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kN, cview(Kba_), view(Psia_), pack);
+    ok &= dense::gemm(1.0, cview(Psia_), kN, cview(Pa_), kN, 0.0, view(PsiaP_), pack);
+    ok &= dense::gemm(1.0, cview(PsiaP_), kN, cview(Psia_), kT, 1.0, view(G_), pack);
+    ok &= dense::gemm(1.0, cview(Kba_), kN, cview(Ha_), kN, 1.0, view(C_), pack);
   }
   // B4: A' = I + G = L_b^-1 A L_b^-T, L_D = chol(A'), u = L_D^-1 L_b^-1 c.
   LD_ = G_;
   LD_.diagonal().array() += 1.0;
-  if (!cholesky_in_place(LD_)) return false;
+  if (!ok || !cholesky_in_place(LD_)) return false;
   LDinv_.setIdentity();
-  LD_.template triangularView<Lower>().solveInPlace(LDinv_);
-  tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
-  u_.noalias() = LDinv_.template triangularView<Lower>() * tmpMR_;
+  ok &= dense::trsm_left_lower(cview(LD_), view(LDinv_), pack);
+  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kN, cview(C_), view(tmpMR_), pack);
+  ok &= dense::trmm_left_lower(1.0, cview(LDinv_), kN, cview(tmpMR_), view(u_), pack);
+  if (!ok) return false;
 
   // B5: the bound.
   const double log_det_LD = LD_.diagonal().array().log().sum();
@@ -232,21 +249,21 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   if (grad == nullptr) return true;
 
   // Posterior quantities (the gradient's building blocks); leaves tmpMM_ = I - A'^-1.
-  alpha_and_cvar(alpha_, Cvar_);
+  if (!alpha_and_cvar(alpha_, Cvar_)) return false;
 
   // G1: dF/dK_bb = R/2 (Cvar - P_new) - 1/2 alpha alpha', with
   // Cvar - P_new = L_b^-T (I - A'^-1 - G) L_b^-1 (B6): one sandwich instead of two.
   tmpMM_ -= G_;
-  sandwich(tmpMM_, Kbb_bar_);
+  ok &= sandwich(tmpMM_, Kbb_bar_);
   Kbb_bar_ *= 0.5 * Rd;
-  Kbb_bar_.noalias() -= 0.5 * alpha_ * alpha_.transpose();
+  ok &= dense::gemm(-0.5, cview(alpha_), kN, cview(alpha_), kT, 1.0, view(Kbb_bar_), pack);
   // G2: residual E = Y - K_fb alpha; dF/dK_bf = (R Cvar K_bf + alpha E') / sn2.
   auto resid = resid_.topRows(n_);
   auto Kbf_bar = Kbf_bar_.leftCols(n_);
   resid = Y;
-  resid.noalias() -= Kbf.transpose() * alpha_;
-  Kbf_bar.noalias() = Rd * (Cvar_ * Kbf);
-  Kbf_bar.noalias() += alpha_ * resid.transpose();
+  ok &= dense::gemm(-1.0, cview(Kbf), kT, cview(alpha_), kN, 1.0, view(resid), pack);
+  ok &= dense::gemm(Rd, cview(Cvar_), kN, cview(Kbf), kN, 0.0, view(Kbf_bar), pack);
+  ok &= dense::gemm(1.0, cview(alpha_), kN, cview(resid), kT, 1.0, view(Kbf_bar), pack);
   Kbf_bar *= isn2;
 
   grad->log_sf2 = 0.0;
@@ -255,43 +272,46 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   Eigen::MatrixBase<MatDM>* gZ = &grad->Z;
   Eigen::MatrixBase<MatDM>* no_dm = nullptr;
   // K_bb = k(Z, Z): its symmetric adjoint (K5) gives dF/dZ from both arguments at once.
-  kern.self_adjoint(Z, Kbb_, Kbb_bar_, grad->log_sf2, grad->log_ell, gZ);
-  kern.cross_adjoint(Z, X, Kbf, Kbf_bar, grad->log_sf2, grad->log_ell, gZ,
-                     static_cast<Eigen::MatrixBase<MatDN>*>(nullptr));
+  ok &= kern.self_adjoint(Z, Kbb_, Kbb_bar_, grad->log_sf2, grad->log_ell, gZ, pack);
+  ok &= kern.cross_adjoint(Z, X, Kbf, Kbf_bar, grad->log_sf2, grad->log_ell, gZ,
+                           static_cast<Eigen::MatrixBase<MatDN>*>(nullptr), pack);
   // G3: the diagonal k_ff = sf2 enters through -R/(2 sn2) n sf2.
   grad->log_sf2 += -0.5 * Rd * isn2 * n * sf2;
   if (has_old_) {
     // G4: dF/dK_ba = R Cvar K_ba P_a + alpha (H_a - P_a K_ab alpha)'; K_ba P_a = L_b Psi_a P_a.
-    KbaP_.noalias() = Lb_.template triangularView<Lower>() * PsiaP_;
-    Kba_bar_.noalias() = Rd * (Cvar_ * KbaP_);
+    ok &= dense::trmm_left_lower(1.0, cview(Lb_), kN, cview(PsiaP_), view(KbaP_), pack);
+    ok &= dense::gemm(Rd, cview(Cvar_), kN, cview(KbaP_), kN, 0.0, view(Kba_bar_), pack);
     tmpMR_ = Ha_;
-    tmpMR_.noalias() -= KbaP_.transpose() * alpha_;
-    Kba_bar_.noalias() += alpha_ * tmpMR_.transpose();
-    kern.cross_adjoint(Z, Za_, Kba_, Kba_bar_, grad->log_sf2, grad->log_ell, gZ, no_dm);
+    ok &= dense::gemm(-1.0, cview(KbaP_), kT, cview(alpha_), kN, 1.0, view(tmpMR_), pack);
+    ok &= dense::gemm(1.0, cview(alpha_), kN, cview(tmpMR_), kT, 1.0, view(Kba_bar_), pack);
+    ok &= kern.cross_adjoint(Z, Za_, Kba_, Kba_bar_, grad->log_sf2, grad->log_ell, gZ, no_dm, pack);
     // G5: dF/dK_aa = -R/2 P_a (theta only: Z_a is fixed).
     tmpMM_ = -0.5 * Rd * Pa_;
-    kern.self_adjoint(Za_, Kaa_, tmpMM_, grad->log_sf2, grad->log_ell, no_dm);
+    ok &= kern.self_adjoint(Za_, Kaa_, tmpMM_, grad->log_sf2, grad->log_ell, no_dm, pack);
   }
   // G6: dF/dlog sn2 = sn2 dF/dsn2.
   const double dF_dsn2 = -0.5 * n * Rd * isn2 + 0.5 * isn2 * isn2 * resid.squaredNorm() +
                          0.5 * Rd * isn2 * (Apinv_.cwiseProduct(Gf_).sum() - trace_Gf) +
                          0.5 * Rd * isn2 * isn2 * n * sf2;
   grad->log_sn2 = sn2 * dF_dsn2;
-  return std::isfinite(grad->log_sf2) && std::isfinite(grad->log_sn2) &&
+  return ok && std::isfinite(grad->log_sf2) && std::isfinite(grad->log_sn2) &&
          grad->log_ell.allFinite() && grad->Z.allFinite();
 }
 
 template <int D, int M, int R, int MaxN>
 void OnlineBound<D, M, R, MaxN>::posterior(Posterior& out) noexcept {
-  using Eigen::Lower;
-  using Eigen::Upper;
+  using dense::cview;
+  using dense::Op;
+  using dense::view;
+  const dense::PackBuffers pack = pack_.buffers();
   // S^-1 - K^-1 = L_b^-T G L_b^-1                                                         (B6)
   sandwich(G_, out.P);
   tmpMM_ = out.P.transpose();
   out.P += tmpMM_;
   out.P *= 0.5;
-  tmpMR_.noalias() = Lbinv_.template triangularView<Lower>() * C_;
-  out.H.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;  // (B7)
+  dense::trmm_left_lower(1.0, cview(Lbinv_), Op::Plain, cview(C_), view(tmpMR_), pack);
+  dense::trmm_left_lower(1.0, cview(Lbinv_), Op::Transposed, cview(tmpMR_), view(out.H),
+                         pack);  // (B7)
   out.const_term =
       static_cast<double>(R) * LD_.diagonal().array().log().sum() - 0.5 * u_.squaredNorm();  // (B8)
   alpha_and_cvar(out.alpha, out.Cvar);
@@ -301,19 +321,27 @@ void OnlineBound<D, M, R, MaxN>::posterior(Posterior& out) noexcept {
 }
 
 template <int D, int M, int R, int MaxN>
-void OnlineBound<D, M, R, MaxN>::alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept {
-  using Eigen::Upper;
-  tmpMR_.noalias() = LDinv_.transpose().template triangularView<Upper>() * u_;
-  alpha.noalias() = Lbinv_.transpose().template triangularView<Upper>() * tmpMR_;
-  Apinv_.noalias() = LDinv_.transpose().template triangularView<Upper>() * LDinv_;
+bool OnlineBound<D, M, R, MaxN>::alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept {
+  using dense::cview;
+  using dense::view;
+  constexpr dense::Op kT = dense::Op::Transposed;
+  const dense::PackBuffers pack = pack_.buffers();
+  bool ok = dense::trmm_left_lower(1.0, cview(LDinv_), kT, cview(u_), view(tmpMR_), pack);
+  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kT, cview(tmpMR_), view(alpha), pack);
+  ok &= dense::trmm_left_lower(1.0, cview(LDinv_), kT, cview(LDinv_), view(Apinv_), pack);
   tmpMM_ = MatMM::Identity() - Apinv_;
-  sandwich(tmpMM_, Cvar);
+  return ok && sandwich(tmpMM_, Cvar);
 }
 
 template <int D, int M, int R, int MaxN>
-void OnlineBound<D, M, R, MaxN>::sandwich(const MatMM& T, MatMM& out) noexcept {
-  tmpMM2_.noalias() = T * Lbinv_.template triangularView<Eigen::Lower>();
-  out.noalias() = Lbinv_.transpose().template triangularView<Eigen::Upper>() * tmpMM2_;
+bool OnlineBound<D, M, R, MaxN>::sandwich(const MatMM& T, MatMM& out) noexcept {
+  using dense::cview;
+  using dense::view;
+  const dense::PackBuffers pack = pack_.buffers();
+  bool ok = dense::trmm_right_lower(1.0, cview(T), cview(Lbinv_), view(tmpMM2_), pack);
+  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), dense::Op::Transposed, cview(tmpMM2_), view(out),
+                               pack);
+  return ok;
 }
 
 }  // namespace ogpoe
