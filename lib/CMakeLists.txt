@@ -58,21 +58,18 @@ foreach(entry IN LISTS OGPOE_LIB_SHAPES)
     string(APPEND model_definitions
       "template class ::ogpoe::OgpoeModel<${OGPOE_D}, ${OGPOE_M}, ${OGPOE_R}, ${k}, ${OGPOE_N}>;\n")
   endforeach()
-  # ogpoe/shapes/<shape>.hpp declares the shape extern; lib/src's two translation units per shape
-  # define it, one part each (lib/src/shape.cpp.in).
+  # ogpoe/shapes/<shape>.hpp declares the shape extern; lib/src's translation unit of the shape
+  # defines it (lib/src/shape.cpp.in).
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/include/ogpoe/shapes/shape.hpp.in
     ${CMAKE_CURRENT_BINARY_DIR}/include/ogpoe/shapes/${OGPOE_SHAPE}.hpp @ONLY)
   set(shape_args "${OGPOE_D}, ${OGPOE_M}, ${OGPOE_R}, ${OGPOE_N}")
-  set(part_bound "template class ::ogpoe::OnlineBound<${shape_args}>;")
-  set(part_models "template class ::ogpoe::ExpertTrainer<${shape_args}>;
+  set(OGPOE_PART_LINES "template class ::ogpoe::OnlineBound<${shape_args}>;
+template class ::ogpoe::ExpertTrainer<${shape_args}>;
 template class ::ogpoe::Lbfgsb<(${OGPOE_D}) * (${OGPOE_M}) + (${OGPOE_D}) + 2>;
 ${model_definitions}")
-  foreach(OGPOE_PART bound models)
-    set(OGPOE_PART_LINES "${part_${OGPOE_PART}}")
-    set(src ${CMAKE_CURRENT_BINARY_DIR}/shapes/shape_${OGPOE_SHAPE}_${OGPOE_PART}.cpp)
-    configure_file(${CMAKE_CURRENT_SOURCE_DIR}/src/shape.cpp.in ${src} @ONLY)
-    list(APPEND shape_sources ${src})
-  endforeach()
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/shapes/shape_${OGPOE_SHAPE}.cpp)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/src/shape.cpp.in ${src} @ONLY)
+  list(APPEND shape_sources ${src})
   string(APPEND shape_headers "#include \"ogpoe/shapes/${OGPOE_SHAPE}.hpp\"\n")
 endforeach()
 # A changed list must not leave the headers of shapes no longer compiled behind (only those are

@@ -6,10 +6,9 @@ target_link_libraries(ogpoe_test_lbfgsb_sizes PUBLIC ogpoe::lib ogpoe::shapes)
 target_compile_definitions(ogpoe_test_lbfgsb_sizes PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 ogpoe_apply_warnings(ogpoe_test_lbfgsb_sizes)
 
-# The tests' one trainer shape that lib/ does not ship, compiled once in two halves
+# The tests' one trainer shape that lib/ does not ship, compiled once
 # (support/toy_exact_capacity.hpp).
-add_library(ogpoe_test_shapes STATIC ../support/toy_exact_capacity_bound.cpp
-                                     ../support/toy_exact_capacity_trainer.cpp)
+add_library(ogpoe_test_shapes STATIC ../support/toy_exact_capacity.cpp)
 target_include_directories(ogpoe_test_shapes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(ogpoe_test_shapes PUBLIC ogpoe::lib ogpoe::shapes)
 target_compile_definitions(ogpoe_test_shapes PRIVATE EIGEN_RUNTIME_NO_MALLOC)

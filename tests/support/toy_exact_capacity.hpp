@@ -1,8 +1,7 @@
 // The one trainer shape of the tests that lib/ does not ship: the toy's 1 x 10 x 1 with batch
 // capacity 20, the exact-capacity twin of the shipped 1x10x1x200 (test_expert_trainer.cpp: a
 // batch of n samples inside capacity 200 equals a trainer whose capacity is exactly n). It is
-// compiled once in ogpoe_test_shapes, in two halves that build in parallel
-// (toy_exact_capacity_bound.cpp, toy_exact_capacity_trainer.cpp), and declared extern here.
+// compiled once in ogpoe_test_shapes (toy_exact_capacity.cpp) and declared extern here.
 #pragma once
 
 #include "ogpoe/shapes/1x10x1x200.hpp"  // Lbfgsb<13>: the same solver as the shipped shape's

@@ -16,11 +16,12 @@ ogpoe_apply_warnings(ogpoe_wcet_rt)
 # The library code they call is compiled in ogpoe::shapes (lib/CMakeLists.txt, -fstack-usage).
 set(lib_su ${PROJECT_BINARY_DIR}/lib/CMakeFiles/ogpoe_lib_objects.dir/shapes)
 set(OGPOE_WCET_SU_FILE "${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/ogpoe_wcet_rt.dir/rt_path.cpp.su")
-foreach(shape 21x50x1x200 6x25x3x200)
-  foreach(part bound models)  # a shape's two translation units (lib/src/shape.cpp.in)
-    string(APPEND OGPOE_WCET_SU_FILE "|${lib_su}/shape_${shape}_${part}.cpp.su")
-  endforeach()
+foreach(shape 21x50x1x200 6x25x3x200)  # one translation unit per shape (lib/src/shape.cpp.in)
+  string(APPEND OGPOE_WCET_SU_FILE "|${lib_su}/shape_${shape}.cpp.su")
 endforeach()
+# The level-3 kernels the bound calls (ogpoe::dense).
+string(APPEND OGPOE_WCET_SU_FILE
+  "|${PROJECT_BINARY_DIR}/lib/CMakeFiles/ogpoe_dense.dir/src/dense/level3.cpp.su")
 
 add_library(ogpoe_wcet_fixtures STATIC fixtures.cpp)
 target_link_libraries(ogpoe_wcet_fixtures PUBLIC ogpoe_wcet_rt)

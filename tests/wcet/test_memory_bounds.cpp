@@ -111,7 +111,9 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
 }
 
 struct Frame {
-  int file = 0;  ///< index in OGPOE_WCET_SU_FILE: 0 rt_path, 1 the SARCOS shape, 2 the CTR shape
+  /// Index in OGPOE_WCET_SU_FILE: 0 rt_path, 1 the SARCOS shape, 2 the CTR shape, 3 the level-3
+  /// kernels (ogpoe::dense).
+  int file = 0;
   std::string function;
   long bytes = -1;
   std::string qualifier;
@@ -197,7 +199,8 @@ TEST(MemoryBounds, RtPathStackFramesAreStaticAndBounded) {
   long total = 0, largest = 0;
   std::size_t counted = 0;
   for (const Frame& fr : frames) {
-    if (fr.file <= 1) {  // the SARCOS training path: rt_path.cpp and its shape's library code
+    // The SARCOS training path: rt_path.cpp, its shape's library code and the kernels it calls.
+    if (fr.file == 0 || fr.file == 1 || fr.file == 3) {
       total += fr.bytes;
       largest = std::max(largest, fr.bytes);
       ++counted;
