@@ -81,45 +81,53 @@ int extent(std::mt19937& rng) {
   return pick(rng) == 0 ? large(rng) : small(rng);
 }
 
+/// One gemm call on random operands of m x k and k x n (as op_a, op_b store them) against the
+/// loops; beta 0 puts a NaN into C, which must not be read.
+void check_gemm(int m, int n, int k, Op oa, Op ob, double alpha, double beta, std::mt19937& rng,
+                unsigned seed, const char* what) {
+  std::uniform_int_distribution<int> pad(0, 5);
+  Mat A(oa == Op::Plain ? m : k, oa == Op::Plain ? k : m, pad(rng));
+  Mat B(ob == Op::Plain ? k : n, ob == Op::Plain ? n : k, pad(rng));
+  Mat C(m, n, pad(rng));
+  A.fill(rng);
+  B.fill(rng);
+  C.fill(rng);
+  if (beta == 0.0) C(0, 0) = std::nan("");
+  std::vector<long double> want(std::size_t(m) * n), scale(want.size());
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < m; ++i) {
+      long double s = 0.0L, a = 0.0L;
+      for (int p = 0; p < k; ++p) {
+        const long double t = static_cast<long double>(op_at(A, oa, i, p)) * op_at(B, ob, p, j);
+        s += t;
+        a += std::fabs(t);
+      }
+      const std::size_t q = std::size_t(i) + std::size_t(j) * m;
+      want[q] = alpha * s + (beta == 1.0 ? C.at(i, j) : 0.0L);
+      scale[q] = std::fabs(alpha) * a + (beta == 1.0 ? std::fabs(C.at(i, j)) : 0.0L);
+    }
+  ASSERT_TRUE(
+      ogpoe::dense::gemm(alpha, A.cview(), oa, B.cview(), ob, beta, C.view(), pack().buffers()));
+  ASSERT_NO_FATAL_FAILURE(expect_close(C, want, scale, k, what, seed));
+}
+
 TEST(DenseLevel3, GemmEqualsLoopsForEveryOperationAndRandomShapes) {
   std::mt19937 rng(1);
-  std::uniform_int_distribution<int> pad(0, 5), coin(0, 1);
+  std::uniform_int_distribution<int> coin(0, 1);
+  std::uniform_real_distribution<double> scale(-2.0, 2.0);
   for (unsigned seed = 0; seed < 300; ++seed) {
     const int m = extent(rng), n = extent(rng), k = extent(rng);
     const Op oa = coin(rng) ? Op::Transposed : Op::Plain;
     const Op ob = coin(rng) ? Op::Transposed : Op::Plain;
     const double beta = coin(rng) ? 1.0 : 0.0;
-    const double alpha = std::uniform_real_distribution<double>(-2.0, 2.0)(rng);
-    Mat A(oa == Op::Plain ? m : k, oa == Op::Plain ? k : m, pad(rng));
-    Mat B(ob == Op::Plain ? k : n, ob == Op::Plain ? n : k, pad(rng));
-    Mat C(m, n, pad(rng));
-    A.fill(rng);
-    B.fill(rng);
-    C.fill(rng);
-    if (beta == 0.0) C(0, 0) = std::nan("");  // beta 0: old values are not read
-    std::vector<long double> want(std::size_t(m) * n), scale(want.size());
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < m; ++i) {
-        long double s = 0.0L, a = 0.0L;
-        for (int p = 0; p < k; ++p) {
-          const long double t = static_cast<long double>(op_at(A, oa, i, p)) * op_at(B, ob, p, j);
-          s += t;
-          a += std::fabs(t);
-        }
-        const std::size_t q = std::size_t(i) + std::size_t(j) * m;
-        want[q] = alpha * s + (beta == 1.0 ? C.at(i, j) : 0.0L);
-        scale[q] = std::fabs(alpha) * a + (beta == 1.0 ? std::fabs(C.at(i, j)) : 0.0L);
-      }
-    ASSERT_TRUE(
-        ogpoe::dense::gemm(alpha, A.cview(), oa, B.cview(), ob, beta, C.view(), pack().buffers()));
-    ASSERT_NO_FATAL_FAILURE(expect_close(C, want, scale, k, "gemm", seed));
+    ASSERT_NO_FATAL_FAILURE(check_gemm(m, n, k, oa, ob, scale(rng), beta, rng, seed, "gemm"));
   }
 }
 
 // The vector paths (one output row or column, depth one) for every operation and stride.
 TEST(DenseLevel3, GemmVectorAndOuterProductPaths) {
   std::mt19937 rng(7);
-  std::uniform_int_distribution<int> len(1, 60), pad(0, 3);
+  std::uniform_int_distribution<int> len(1, 60), coin(0, 1);
   unsigned seed = 0;
   for (int which = 0; which < 3; ++which)
     for (int ops = 0; ops < 4; ++ops)
@@ -128,28 +136,9 @@ TEST(DenseLevel3, GemmVectorAndOuterProductPaths) {
         (which == 0 ? m : which == 1 ? n : k) = 1;
         const Op oa = ops & 1 ? Op::Transposed : Op::Plain;
         const Op ob = ops & 2 ? Op::Transposed : Op::Plain;
-        Mat A(oa == Op::Plain ? m : k, oa == Op::Plain ? k : m, pad(rng));
-        Mat B(ob == Op::Plain ? k : n, ob == Op::Plain ? n : k, pad(rng));
-        Mat C(m, n, pad(rng));
-        A.fill(rng);
-        B.fill(rng);
-        C.fill(rng);
-        std::vector<long double> want(std::size_t(m) * n), scale(want.size());
-        for (int j = 0; j < n; ++j)
-          for (int i = 0; i < m; ++i) {
-            long double sum = C.at(i, j), a = std::fabs(C.at(i, j));
-            for (int p = 0; p < k; ++p) {
-              const long double t =
-                  -1.5L * static_cast<long double>(op_at(A, oa, i, p)) * op_at(B, ob, p, j);
-              sum += t;
-              a += std::fabs(t);
-            }
-            want[std::size_t(i) + std::size_t(j) * m] = sum;
-            scale[std::size_t(i) + std::size_t(j) * m] = a;
-          }
-        ASSERT_TRUE(ogpoe::dense::gemm(-1.5, A.cview(), oa, B.cview(), ob, 1.0, C.view(),
-                                       pack().buffers()));
-        ASSERT_NO_FATAL_FAILURE(expect_close(C, want, scale, k, "gemm vector path", seed));
+        const double beta = coin(rng) ? 1.0 : 0.0;
+        ASSERT_NO_FATAL_FAILURE(
+            check_gemm(m, n, k, oa, ob, -1.5, beta, rng, seed, "gemm vector path"));
       }
 }
 

@@ -116,6 +116,16 @@ void outer(double alpha, const ConstMatrixView& A, bool ta, const ConstMatrixVie
   }
 }
 
+/// C += alpha T B for the triangle `Mode` of T = L read in storage order `LOrder`.
+template <int Mode, int LOrder>
+void trmm_left_run(double alpha, const ConstMatrixView& L, const ConstMatrixView& B,
+                   const MatrixView& C, CallerBlocking& blocking) noexcept {
+  ei::product_triangular_matrix_matrix<double, Index, Mode, true, LOrder, false, ColMajor, false,
+                                       ColMajor, 1>::run(L.rows, B.cols, L.rows, L.data, L.stride,
+                                                         B.data, B.stride, C.data, 1, C.stride,
+                                                         alpha, blocking);
+}
+
 }  // namespace
 
 bool gemm(double alpha, ConstMatrixView A, Op op_a, ConstMatrixView B, Op op_b, double beta,
@@ -170,19 +180,9 @@ bool trmm_left_lower(double alpha, ConstMatrixView L, Op op_l, ConstMatrixView B
   }
   CallerBlocking blocking(pack, n, B.cols, n);
   if (op_l == Op::Plain) {
-    ei::product_triangular_matrix_matrix<double, Index, Eigen::Lower, true, ColMajor, false,
-                                         ColMajor, false, ColMajor, 1>::run(n, B.cols, n, L.data,
-                                                                            L.stride, B.data,
-                                                                            B.stride, C.data, 1,
-                                                                            C.stride, alpha,
-                                                                            blocking);
+    trmm_left_run<Eigen::Lower, ColMajor>(alpha, L, B, C, blocking);
   } else {  // L' is upper triangular: L read row-major
-    ei::product_triangular_matrix_matrix<double, Index, Eigen::Upper, true, RowMajor, false,
-                                         ColMajor, false, ColMajor, 1>::run(n, B.cols, n, L.data,
-                                                                            L.stride, B.data,
-                                                                            B.stride, C.data, 1,
-                                                                            C.stride, alpha,
-                                                                            blocking);
+    trmm_left_run<Eigen::Upper, RowMajor>(alpha, L, B, C, blocking);
   }
   return true;
 }
