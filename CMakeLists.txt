@@ -22,6 +22,7 @@ set(OGPOE_EXCLUDE_COMPONENTS "" CACHE STRING "Component folders to skip")
 # default; scripts/sarcos.sh and the robots scripts switch it on in their own build folders.
 option(OGPOE_M_SWEEP_SHAPES "Also build the D = 21 shapes at M = 20..70 (the M sweep)" OFF)
 
+include(OgpoeCcache)
 include(OgpoeWarnings)
 include(OgpoeSanitizers)
 include(OgpoeTargetArch)
