@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "ogpoe/model/defaults.hpp"
+
 namespace {
 
 bool parse_int(const char* s, int& out) {
@@ -254,8 +256,8 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
     // The values of OgpoeConfig's defaults and sarcos::robust_options / reservoir_options
     // (sim/sarcos/sarcos_run.hpp).
     if (!(a.lambda > 0.0)) a.lambda = 1.5;
-    // The default: OgpoeConfig<D, R>::kDefaultWarmUp, min(50 D, 1000), for the D given here.
-    if (a.shared_after == 0) a.shared_after = is_default ? std::min(50 * a.dim, 1000) : 1000;
+    if (a.shared_after == 0)
+      a.shared_after = is_default ? static_cast<int>(ogpoe::default_warm_up(a.dim)) : 1000;
     if (a.fusion_nearest == 0) a.fusion_nearest = 3;
     if (a.novelty == 0.0) a.novelty = 0.1;
     a.grow_radius = true;

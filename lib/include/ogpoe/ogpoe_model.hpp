@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "ogpoe/model/crc32.hpp"
+#include "ogpoe/model/defaults.hpp"
 #include "ogpoe/model/dp_means.hpp"
 #include "ogpoe/model/fusion.hpp"
 #include "ogpoe/model/wire.hpp"
@@ -61,7 +62,7 @@ struct OgpoeConfig {
     return c;
   }
   /// The default's warm-up: 50 samples per input dimension, at most 1,000 (W of the first fit).
-  static constexpr std::int64_t kDefaultWarmUp = 50 * D < 1000 ? 50 * D : 1000;
+  static constexpr std::int64_t kDefaultWarmUp = default_warm_up(D);
 
   double lambda = 1.5;  ///< DP-means radius in scaled input units
   DpMeansRule rule = DpMeansRule::Radius;

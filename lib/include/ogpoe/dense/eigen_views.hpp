@@ -27,11 +27,6 @@ MatrixView view(Eigen::DenseBase<Derived>& m) noexcept {
   return {m.derived().data(), static_cast<int>(m.rows()), static_cast<int>(m.cols()),
           detail::column_stride(m)};
 }
-/// For Eigen's block temporaries (`x.leftCols(n)` passed straight in).
-template <class Derived>
-MatrixView view(Eigen::DenseBase<Derived>&& m) noexcept {
-  return view(m);
-}
 template <class Derived>
 ConstMatrixView cview(const Eigen::DenseBase<Derived>& m) noexcept {
   return {m.derived().data(), static_cast<int>(m.rows()), static_cast<int>(m.cols()),
