@@ -1,6 +1,8 @@
 # find_package(ogpoe) after `cmake --install`: exports
-#   ogpoe::lib     the headers (INTERFACE), Eigen3 and ogpoe::dense; defines nothing in the consumer's code
+#   ogpoe::lib     the headers (INTERFACE), Eigen3, ogpoe::dense and ogpoe::lbfgsb; defines nothing
+#                  in the consumer's code
 #   ogpoe::dense   libogpoe_dense.a, the level-3 kernels every shape's bound calls (compiled once)
+#   ogpoe::lbfgsb  libogpoe_lbfgsb.a, the L-BFGS-B algorithm for every size (compiled once)
 #   ogpoe::shapes  libogpoe_shapes.a, the precompiled shapes (ogpoe/shapes/<shape>.hpp)
 # Headers: lib/include (without the *.in templates) and lib/'s generated include dir
 # (ogpoe/precompiled.hpp, ogpoe/shapes/<D>x<M>x<R>x<N>.hpp), both into <prefix>/include.
@@ -35,12 +37,13 @@ set_target_properties(ogpoe_strict_warnings PROPERTIES EXPORT_NAME internal_stri
 # Ok and samples() stays 0). So the installed ogpoe::shapes carries the level it was built with
 # (a compile option, no definition); in the build tree every target has it already. ogpoe::lib
 # carries nothing: its consumers compile every template they use themselves.
-# libogpoe_dense.a, which ogpoe::lib links, is compiled for the same level: its callers'
-# layouts do not depend on it (it takes plain pointers), but its instructions do.
+# libogpoe_dense.a and libogpoe_lbfgsb.a, which ogpoe::lib links, are compiled for the same
+# level: their callers' layouts do not depend on it (they take plain pointers), but their
+# instructions do.
 if(OGPOE_MARCH)
   target_compile_options(ogpoe_lib_objects INTERFACE $<INSTALL_INTERFACE:-march=${OGPOE_MARCH}>)
 endif()
-install(TARGETS ogpoe_lib ogpoe_dense ogpoe_lib_objects ogpoe_warnings ogpoe_strict_warnings
+install(TARGETS ogpoe_lib ogpoe_dense ogpoe_lbfgsb ogpoe_lib_objects ogpoe_warnings ogpoe_strict_warnings
   EXPORT ogpoeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT ogpoeTargets NAMESPACE ogpoe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ogpoe)

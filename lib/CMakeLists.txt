@@ -9,7 +9,7 @@ add_library(ogpoe::lib ALIAS ogpoe_lib)
 target_include_directories(ogpoe_lib INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ogpoe_lib INTERFACE Eigen3::Eigen ogpoe_dense)
+target_link_libraries(ogpoe_lib INTERFACE Eigen3::Eigen ogpoe_dense ogpoe_lbfgsb)
 target_compile_features(ogpoe_lib INTERFACE cxx_std_17)
 
 # ogpoe_dense — the level-3 kernels (ogpoe/dense/level3.hpp), compiled once for every shape: the
@@ -22,6 +22,16 @@ target_include_directories(ogpoe_dense PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ogpoe_dense PRIVATE Eigen3::Eigen)
 target_compile_features(ogpoe_dense PUBLIC cxx_std_17)
+
+# ogpoe_lbfgsb — the L-BFGS-B algorithm (ogpoe/lbfgsb/workspace.hpp) for run-time sizes, compiled
+# once: Lbfgsb<N, Memory> only holds its arrays, so a new problem size costs nothing to compile.
+add_library(ogpoe_lbfgsb STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/lbfgsb/minimize.cpp)
+add_library(ogpoe::lbfgsb ALIAS ogpoe_lbfgsb)
+set_target_properties(ogpoe_lbfgsb PROPERTIES EXPORT_NAME lbfgsb OUTPUT_NAME ogpoe_lbfgsb)
+target_include_directories(ogpoe_lbfgsb PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(ogpoe_lbfgsb PRIVATE Eigen3::Eigen)
+target_compile_features(ogpoe_lbfgsb PUBLIC cxx_std_17)
 
 # ogpoe::shapes — the shipped shapes compiled once (ogpoe/precompiled.hpp declares them extern).
 # Each entry is a trainer shape DxMxRxMaxBatch and, after the colon, the expert capacities K of
@@ -92,7 +102,7 @@ add_library(ogpoe_lib_objects STATIC ${OGPOE_LIB_SOURCES} ${shape_sources})
 add_library(ogpoe::shapes ALIAS ogpoe_lib_objects)
 set_target_properties(ogpoe_lib_objects PROPERTIES EXPORT_NAME shapes OUTPUT_NAME ogpoe_shapes)
 target_link_libraries(ogpoe_lib_objects PUBLIC ogpoe_lib)
-foreach(archive ogpoe_lib_objects ogpoe_dense)
+foreach(archive ogpoe_lib_objects ogpoe_dense ogpoe_lbfgsb)
   ogpoe_apply_warnings(${archive} STRICT)
   target_compile_options(${archive} PRIVATE -fno-exceptions -fno-rtti)
   # Stack frames of every compiled function (<object>.su): tests/wcet bounds the RT path's.
@@ -109,7 +119,7 @@ if(CMAKE_BUILD_TYPE STREQUAL "Debug")
 elseif("${CMAKE_CXX_FLAGS} ${OGPOE_SANITIZE}" MATCHES "address")
   message(STATUS "ogpoe: no-heap symbol check skipped under AddressSanitizer (it instruments the heap)")
 else()
-  foreach(archive ogpoe_lib_objects ogpoe_dense)
+  foreach(archive ogpoe_lib_objects ogpoe_dense ogpoe_lbfgsb)
     add_custom_command(TARGET ${archive} POST_BUILD
       COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP}
               -DPYTHON=${Python3_EXECUTABLE} -DARCHIVE=$<TARGET_FILE:${archive}>

@@ -1,11 +1,3 @@
-# The L-BFGS-B sizes of the tests, compiled once (support/lbfgsb_sizes.hpp).
-add_library(ogpoe_test_lbfgsb_sizes STATIC ../support/lbfgsb_sizes_a.cpp ../support/lbfgsb_sizes_b.cpp
-                                           ../support/lbfgsb_sizes_c.cpp)
-target_include_directories(ogpoe_test_lbfgsb_sizes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(ogpoe_test_lbfgsb_sizes PUBLIC ogpoe::lib ogpoe::shapes)
-target_compile_definitions(ogpoe_test_lbfgsb_sizes PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-ogpoe_apply_warnings(ogpoe_test_lbfgsb_sizes)
-
 # The tests' one trainer shape that lib/ does not ship, compiled once
 # (support/toy_exact_capacity.hpp).
 add_library(ogpoe_test_shapes STATIC ../support/toy_exact_capacity.cpp)
@@ -22,8 +14,7 @@ target_link_libraries(ogpoe_test_reference PUBLIC ogpoe::lib)  # Eigen
 target_compile_definitions(ogpoe_test_reference PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 ogpoe_apply_warnings(ogpoe_test_reference)
 
-ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_lbfgsb_sizes ogpoe_test_shapes
-                    ogpoe_test_reference)
+ogpoe_add_gtest_dir(lib LIBS ogpoe_toy ogpoe_test_shapes ogpoe_test_reference)
 # Toy regression bound: measured median of seeds 0-9 is 0.0399 (docs/results/toy.md), plus margin.
 target_compile_definitions(ogpoe_lib_test_ogpoe_model PRIVATE OGPOE_TOY_RMSE_BOUND=0.050)
 
@@ -49,11 +40,17 @@ add_test(NAME lib_dense_no_heap_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_dense>
           -DOBJDUMP=${CMAKE_OBJDUMP} -DPYTHON=${Python3_EXECUTABLE}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake)
-set_tests_properties(lib_no_heap_symbols lib_dense_no_heap_symbols lib_no_heap_check_rejects_heap_user
+add_test(NAME lib_lbfgsb_no_heap_symbols
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:ogpoe_lbfgsb>
+          -DOBJDUMP=${CMAKE_OBJDUMP} -DPYTHON=${Python3_EXECUTABLE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_no_heap.cmake)
+set_tests_properties(lib_no_heap_symbols lib_dense_no_heap_symbols lib_lbfgsb_no_heap_symbols
+  lib_no_heap_check_rejects_heap_user
   lib_no_heap_check_rejects_dynamic_eigen PROPERTIES LABELS lib)
 set_tests_properties(lib_no_heap_check_rejects_heap_user lib_no_heap_check_rejects_dynamic_eigen PROPERTIES
   PASS_REGULAR_EXPRESSION "lib/ must not use the heap or exceptions.*(malloc|operator new)")
 # Unoptimised code keeps Eigen's dead allocation branches (lib/CMakeLists.txt): not checked there.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  set_tests_properties(lib_no_heap_symbols lib_dense_no_heap_symbols PROPERTIES DISABLED TRUE)
+  set_tests_properties(lib_no_heap_symbols lib_dense_no_heap_symbols lib_lbfgsb_no_heap_symbols
+    PROPERTIES DISABLED TRUE)
 endif()

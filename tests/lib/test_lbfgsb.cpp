@@ -8,7 +8,6 @@
 #include <memory>
 
 #include "alloc_counter.hpp"
-#include "lbfgsb_sizes.hpp"
 #include "ogpoe/lbfgsb.hpp"
 
 namespace {

@@ -9,8 +9,11 @@
 #include <limits>
 #include <random>
 
-#include "lbfgsb_sizes.hpp"
-#include "ogpoe/lbfgsb.hpp"
+#include "ogpoe/lbfgsb/box.hpp"
+#include "ogpoe/lbfgsb/cauchy.hpp"
+#include "ogpoe/lbfgsb/compact_bfgs.hpp"
+#include "ogpoe/lbfgsb/line_search.hpp"
+#include "ogpoe/lbfgsb/subspace.hpp"
 
 namespace {
 
@@ -21,10 +24,65 @@ constexpr int kN = 24;
 constexpr int kM = 10;  // the default memory: the size at which GCC 12 miscompiled the shift
 using VecN = Eigen::Matrix<double, kN, 1>;
 using MatN = Eigen::Matrix<double, kN, kN>;
+using IntN = Eigen::Matrix<int, kN, 1>;
+using Vec2M = Eigen::Matrix<double, 2 * kM, 1>;
+
+// The components work on views of caller-owned arrays (ogpoe/lbfgsb/workspace.hpp): these own
+// them for one component each. Not copyable: the views point into the object itself.
+struct Bfgs {
+  double ws[kN * kM] = {};
+  double wy[kN * kM] = {};
+  double square[3 * kM * kM] = {};
+  CompactBfgs bfgs{kN, kM, ws, wy, square};
+  Bfgs() { bfgs.reset(); }
+  Bfgs(const Bfgs&) = delete;
+  Bfgs& operator=(const Bfgs&) = delete;
+};
+struct Middle {
+  double square[3 * kM * kM] = {};
+  int ints[2 * kN] = {};
+  ReducedMiddle middle{kN, kM, square, ints};
+  Middle() { middle.reset(); }
+  Middle(const Middle&) = delete;
+  Middle& operator=(const Middle&) = delete;
+};
+struct Subspace {
+  double wn[4 * kM * kM] = {};
+  double small[4 * kM] = {};
+  double vectors[2 * kN] = {};
+  SubspaceWork work{Mat(wn, 2 * kM, 2 * kM), Vec(small, 2 * kM), Vec(small + 2 * kM, 2 * kM),
+                    Vec(vectors, kN), Vec(vectors + kN, kN)};
+  Subspace() = default;
+  Subspace(const Subspace&) = delete;
+  Subspace& operator=(const Subspace&) = delete;
+};
+struct Cauchy {
+  double vectors[2 * kN] = {};
+  int order[kN] = {};
+  double small[8 * kM] = {};
+  CauchyWork work{
+      Vec(vectors, kN),           Vec(vectors + kN, kN),       IntVec(order, kN),
+      Vec(small, 2 * kM),         Vec(small + 2 * kM, 2 * kM), Vec(small + 4 * kM, 2 * kM),
+      Vec(small + 6 * kM, 2 * kM)};
+  Cauchy() = default;
+  Cauchy(const Cauchy&) = delete;
+  Cauchy& operator=(const Cauchy&) = delete;
+};
+
+template <class V>
+Vec view(V& v) {
+  return Vec(v.data(), v.size());
+}
+template <class V>
+ConstVec cview(const V& v) {
+  return ConstVec(v.data(), v.size());
+}
+IntVec iview(IntN& v) {
+  return IntVec(v.data(), kN);
+}
 
 /// Feeds `count` random curvature pairs (s'y > 0) into `bfgs`.
-void feed_pairs(CompactBfgs<kN, kM>& bfgs, std::mt19937& rng, int count,
-                ReducedMiddle<kN, kM>* middle = nullptr) {
+void feed_pairs(CompactBfgs& bfgs, std::mt19937& rng, int count, ReducedMiddle* middle = nullptr) {
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int k = 0; k < count; ++k) {
     VecN s, y;
@@ -34,7 +92,7 @@ void feed_pairs(CompactBfgs<kN, kM>& bfgs, std::mt19937& rng, int count,
     const double sty = s.dot(y);
     ASSERT_GT(sty, 0.0);
     const bool was_full = bfgs.col() == kM;
-    const bool dropped = bfgs.update(s, y, sty, y.squaredNorm(), s.squaredNorm());
+    const bool dropped = bfgs.update(view(s), view(y), sty, y.squaredNorm(), s.squaredNorm());
     EXPECT_EQ(dropped, was_full);
     if (middle) middle->pair_added(dropped);
     ASSERT_TRUE(bfgs.form_t());
@@ -42,7 +100,7 @@ void feed_pairs(CompactBfgs<kN, kM>& bfgs, std::mt19937& rng, int count,
 }
 
 /// Dense W = [Y, theta S] and M = [[-D, L'], [L, theta S'S]]^-1 in age order.
-void dense_compact(const CompactBfgs<kN, kM>& bfgs, Eigen::MatrixXd& W, Eigen::MatrixXd& Mmid) {
+void dense_compact(const CompactBfgs& bfgs, Eigen::MatrixXd& W, Eigen::MatrixXd& Mmid) {
   const int c = bfgs.col();
   Eigen::MatrixXd S(kN, c), Y(kN, c);
   for (int j = 0; j < c; ++j) {
@@ -61,16 +119,17 @@ void dense_compact(const CompactBfgs<kN, kM>& bfgs, Eigen::MatrixXd& W, Eigen::M
 
 TEST(LbfgsbCompact, MiddleMatrixProductMatchesDenseInverseAfterWrapAround) {
   std::mt19937 rng(7);
-  CompactBfgs<kN, kM> bfgs;
-  bfgs.reset();
+  Bfgs storage;
+  CompactBfgs& bfgs = storage.bfgs;
   for (int count : {1, 3, 6, 13}) {  // 23 pairs: the ring buffer wrapped twice
     feed_pairs(bfgs, rng, count);
     const int c = bfgs.col();
     Eigen::MatrixXd W, Mmid;
     dense_compact(bfgs, W, Mmid);
-    Eigen::Matrix<double, 2 * kM, 1> v, p;
+    Vec2M v, p;
     for (int i = 0; i < 2 * c; ++i) v(i) = std::sin(1.0 + i);
-    ASSERT_TRUE(bfgs.times_middle(v, p));
+    Vec pv = view(p);
+    ASSERT_TRUE(bfgs.times_middle(view(v), pv));
     const Eigen::VectorXd expect = Mmid * v.head(2 * c);
     EXPECT_LT((p.head(2 * c) - expect).cwiseAbs().maxCoeff(), 1e-9 * expect.cwiseAbs().maxCoeff())
         << "pairs fed " << count;
@@ -89,17 +148,19 @@ TEST(LbfgsbCompact, IncrementalReducedMatrixEqualsFreshFactorisation) {
   // change of the free set (GCC 12 -O3 once broke the in-place age shift).
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> pick(0, kN - 1);
-  CompactBfgs<kN, kM> bfgs;
-  bfgs.reset();
-  ReducedMiddle<kN, kM> incremental;
-  incremental.reset();
-  SubspaceWork<kN, kM> wi, wf;
-  Eigen::Matrix<int, kN, 1> flag = Eigen::Matrix<int, kN, 1>::Ones();
+  Bfgs storage;
+  CompactBfgs& bfgs = storage.bfgs;
+  Middle incremental_storage;
+  ReducedMiddle& incremental = incremental_storage.middle;
+  Subspace si, sf;
+  SubspaceWork& wi = si.work;
+  SubspaceWork& wf = sf.work;
+  IntN flag = IntN::Ones();
   for (int step = 0; step < 40; ++step) {
     feed_pairs(bfgs, rng, 1, &incremental);
     const int flips = step % 3;  // 0, 1 or 2 variables change state
     for (int f = 0; f < flips; ++f) flag(pick(rng)) ^= 1;
-    Eigen::Matrix<int, kN, 1> index;
+    IntN index;
     int nfree = 0, iact = kN;
     for (int i = 0; i < kN; ++i) {
       if (flag(i))
@@ -108,10 +169,9 @@ TEST(LbfgsbCompact, IncrementalReducedMatrixEqualsFreshFactorisation) {
         index(--iact) = i;
     }
     if (nfree == 0) continue;
-    ASSERT_TRUE(incremental.factor(bfgs, index, nfree, flag, wi));
-    ReducedMiddle<kN, kM> fresh;
-    fresh.reset();
-    ASSERT_TRUE(fresh.factor(bfgs, index, nfree, flag, wf));
+    ASSERT_TRUE(incremental.factor(bfgs, iview(index), nfree, iview(flag), wi));
+    Middle fresh;
+    ASSERT_TRUE(fresh.middle.factor(bfgs, iview(index), nfree, iview(flag), wf));
     const int c2 = 2 * bfgs.col();
     const Eigen::MatrixXd Ui = wi.wn.topLeftCorner(c2, c2).triangularView<Eigen::Upper>();
     const Eigen::MatrixXd Uf = wf.wn.topLeftCorner(c2, c2).triangularView<Eigen::Upper>();
@@ -156,7 +216,8 @@ TEST(LbfgsbCauchy, CauchyPointMinimisesTheModelAlongTheProjectedPath) {
   // with a dense scan of t.
   std::mt19937 rng(5);
   std::normal_distribution<double> normal(0.0, 1.0);
-  CompactBfgs<kN, kM> bfgs;
+  Bfgs storage;
+  CompactBfgs& bfgs = storage.bfgs;
   for (int trial = 0; trial < 20; ++trial) {
     bfgs.reset();
     feed_pairs(bfgs, rng, trial % 6);
@@ -167,7 +228,7 @@ TEST(LbfgsbCauchy, CauchyPointMinimisesTheModelAlongTheProjectedPath) {
       B -= W * Mmid * W.transpose();
     }
     VecN x, g, lo, up;
-    Eigen::Matrix<int, kN, 1> nbd, where;
+    IntN nbd, where;
     for (int i = 0; i < kN; ++i) {
       lo(i) = -std::fabs(normal(rng)) - 0.1;
       up(i) = std::fabs(normal(rng)) + 0.1;
@@ -180,10 +241,13 @@ TEST(LbfgsbCauchy, CauchyPointMinimisesTheModelAlongTheProjectedPath) {
       }
       where(i) = nbd(i) == kUnbounded ? kAlwaysFree : kFree;
     }
-    CauchyWork<kN, kM> work;
+    Cauchy work;
     VecN xcp;
-    const double pg = projected_gradient_norm(x, g, lo, up, nbd);
-    ASSERT_TRUE(generalized_cauchy_point(x, lo, up, nbd, g, where, bfgs, pg, work, xcp));
+    const double pg = projected_gradient_norm(view(x), view(g), cview(lo), cview(up), iview(nbd));
+    IntVec where_view = iview(where);
+    Vec xcp_view = view(xcp);
+    ASSERT_TRUE(generalized_cauchy_point(view(x), cview(lo), cview(up), iview(nbd), view(g),
+                                         where_view, bfgs, pg, work.work, xcp_view));
     const auto model = [&](const VecN& z) {
       const VecN dz = z - x;
       return g.dot(dz) + 0.5 * dz.dot(B * dz);

@@ -13,7 +13,6 @@
 
 #include "alloc_counter.hpp"
 #include "lbfgsb_reference/problems.hpp"
-#include "lbfgsb_sizes.hpp"
 #include "ogpoe/lbfgsb.hpp"
 
 namespace {

@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "lbfgsb_reference/problems.hpp"
-#include "lbfgsb_sizes.hpp"
 #include "ogpoe/lbfgsb.hpp"
 
 namespace {

@@ -19,9 +19,10 @@ set(OGPOE_WCET_SU_FILE "${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/ogpoe_wcet_rt.dir
 foreach(shape 21x50x1x200 6x25x3x200)  # one translation unit per shape (lib/src/shape.cpp.in)
   string(APPEND OGPOE_WCET_SU_FILE "|${lib_su}/shape_${shape}.cpp.su")
 endforeach()
-# The level-3 kernels the bound calls (ogpoe::dense).
+# The level-3 kernels the bound calls (ogpoe::dense) and the L-BFGS-B algorithm (ogpoe::lbfgsb).
 string(APPEND OGPOE_WCET_SU_FILE
-  "|${PROJECT_BINARY_DIR}/lib/CMakeFiles/ogpoe_dense.dir/src/dense/level3.cpp.su")
+  "|${PROJECT_BINARY_DIR}/lib/CMakeFiles/ogpoe_dense.dir/src/dense/level3.cpp.su"
+  "|${PROJECT_BINARY_DIR}/lib/CMakeFiles/ogpoe_lbfgsb.dir/src/lbfgsb/minimize.cpp.su")
 
 add_library(ogpoe_wcet_fixtures STATIC fixtures.cpp)
 target_link_libraries(ogpoe_wcet_fixtures PUBLIC ogpoe_wcet_rt)

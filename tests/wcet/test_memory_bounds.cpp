@@ -59,11 +59,13 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
   expect_between<ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>>(
       "SparseGpExpert<6,25,3>", kDouble * expert_doubles(kCtrD, kCtrM, kCtrR), 128);
   expect_between<SarcosBound>("OnlineBound<21,50,1,200>", kDouble * bound_doubles(D, M, R, N), 256);
-  // L-BFGS-B: S and Y (2 N m) plus 14 N-vectors and 4 N int vectors (lbfgsb.hpp), m = 10, plus
-  // O(m^2) matrices.
+  // L-BFGS-B (lbfgsb.hpp, lbfgsb/workspace.hpp): S and Y (2 n m), 12 n-vectors, 10 m x m
+  // matrices, six 2m-vectors and 7 n-vectors of ints, m = 10; padding of up to 7 doubles per
+  // vector (17 of them) and 64 bytes per array (8).
   constexpr std::size_t n = kSarcosVars, m = 10;
-  expect_between<SarcosLbfgsb>("Lbfgsb<1073>", kDouble * (2 * n * m + 14 * n) + 4 * 4 * n,
-                               kDouble * 60 * m * m + 1024);
+  expect_between<SarcosLbfgsb>(
+      "Lbfgsb<1073>", kDouble * (2 * n * m + 12 * n + 10 * m * m + 12 * m) + sizeof(int) * 7 * n,
+      kDouble * 7 * 17 + 64 * 8);
   // The snapshot: K predictors, the cluster means (DK) and the input scaling (2D).
   expect_between<SarcosModel::Snapshot>(
       "Snapshot<21,50,1,K=16>",

@@ -4,8 +4,9 @@
 // 3 upper only.
 #pragma once
 
-#include <Eigen/Core>
 #include <cmath>
+
+#include "ogpoe/lbfgsb/views.hpp"
 
 namespace ogpoe::lbfgsb_detail {
 
@@ -30,14 +31,10 @@ enum VarState : int {
 
 /// ||P(x - g) - x||_inf, the stationarity measure of the bound-constrained problem (docs/lbfgsb.md
 /// (18)).
-template <int N>
-double projected_gradient_norm(const Eigen::Matrix<double, N, 1>& x,
-                               const Eigen::Matrix<double, N, 1>& g,
-                               const Eigen::Matrix<double, N, 1>& lower,
-                               const Eigen::Matrix<double, N, 1>& upper,
-                               const Eigen::Matrix<int, N, 1>& nbd) noexcept {
+inline double projected_gradient_norm(const Vec& x, const Vec& g, const ConstVec& lower,
+                                      const ConstVec& upper, const IntVec& nbd) noexcept {
   double norm = 0.0;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < x.size(); ++i) {
     double gi = g(i);
     if (gi < 0.0) {
       if (has_upper(nbd(i))) gi = std::fmax(x(i) - upper(i), gi);
@@ -52,11 +49,9 @@ double projected_gradient_norm(const Eigen::Matrix<double, N, 1>& x,
 /// Clamps x into the box in place. The reference code never projects a trial point because in
 /// exact arithmetic x + stp d stays feasible for stp <= stpmax; with rounding (and fused
 /// multiply-add, which aarch64 compilers contract by default) it can land one ulp outside.
-template <int N>
-void clamp_into_box(Eigen::Matrix<double, N, 1>& x, const Eigen::Matrix<double, N, 1>& lower,
-                    const Eigen::Matrix<double, N, 1>& upper,
-                    const Eigen::Matrix<int, N, 1>& nbd) noexcept {
-  for (int i = 0; i < N; ++i) {
+inline void clamp_into_box(Vec& x, const ConstVec& lower, const ConstVec& upper,
+                           const IntVec& nbd) noexcept {
+  for (int i = 0; i < x.size(); ++i) {
     if (has_lower(nbd(i)) && x(i) < lower(i)) x(i) = lower(i);
     if (has_upper(nbd(i)) && x(i) > upper(i)) x(i) = upper(i);
   }

@@ -62,29 +62,26 @@ void heap_pop_least(int n, TV& t, IV& order, bool build) noexcept {
   }
 }
 
-/// Scratch of the Cauchy search; lives inside the solver object.
-template <int N, int M>
+/// Scratch of the Cauchy search, over the solver's workspace: d, t of n entries, order n ints,
+/// p, c, wbp, v of 2 m.
 struct CauchyWork {
-  Eigen::Matrix<double, N, 1> d;      // projected steepest-descent direction on the current segment
-  Eigen::Matrix<double, N, 1> t;      // breakpoints (heap)
-  Eigen::Matrix<int, N, 1> order;     // variable index of each breakpoint
-  Eigen::Matrix<double, 2 * M, 1> p;  // W'd                                          (8)
-  Eigen::Matrix<double, 2 * M, 1> c;  // W'(x^c - x_k), output used by the subspace step
-  Eigen::Matrix<double, 2 * M, 1> wbp;  // row b of W
-  Eigen::Matrix<double, 2 * M, 1> v;    // M times a 2m vector
+  Vec d;         // projected steepest-descent direction on the current segment
+  Vec t;         // breakpoints (heap)
+  IntVec order;  // variable index of each breakpoint
+  Vec p;         // W'd                                                                (8)
+  Vec c;         // W'(x^c - x_k), output used by the subspace step
+  Vec wbp;       // row b of W
+  Vec v;         // M times a 2m vector
 };
 
 /// Computes the generalized Cauchy point xcp from x (feasible) and its gradient g; updates the
 /// variable states `where`. False only when a product with M fails (singular factor).
-template <int N, int M>
-bool generalized_cauchy_point(const Eigen::Matrix<double, N, 1>& x,
-                              const Eigen::Matrix<double, N, 1>& lower,
-                              const Eigen::Matrix<double, N, 1>& upper,
-                              const Eigen::Matrix<int, N, 1>& nbd,
-                              const Eigen::Matrix<double, N, 1>& g, Eigen::Matrix<int, N, 1>& where,
-                              const CompactBfgs<N, M>& bfgs, double pg_norm, CauchyWork<N, M>& w,
-                              Eigen::Matrix<double, N, 1>& xcp) noexcept {
+inline bool generalized_cauchy_point(const Vec& x, const ConstVec& lower, const ConstVec& upper,
+                                     const IntVec& nbd, const Vec& g, IntVec& where,
+                                     const CompactBfgs& bfgs, double pg_norm, CauchyWork& w,
+                                     Vec& xcp) noexcept {
   constexpr double kEps = std::numeric_limits<double>::epsilon();
+  const int n = static_cast<int>(x.size());
   const int col = bfgs.col();
   const double theta = bfgs.theta();
   w.c.setZero();
@@ -98,7 +95,7 @@ bool generalized_cauchy_point(const Eigen::Matrix<double, N, 1>& x,
   int ibkmin = 0;
   double bkmin = 0.0;
   double f1 = 0.0;  // f'(0) = -d'd along d = -g on the free coordinates
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < n; ++i) {
     const double neggi = -g(i);
     if (where(i) != kFixed && where(i) != kAlwaysFree) {
       const double tl = has_lower(nbd(i)) ? x(i) - lower(i) : 0.0;
@@ -197,7 +194,7 @@ bool generalized_cauchy_point(const Eigen::Matrix<double, N, 1>& x,
         xcp(ibp) = lower(ibp);
         where(ibp) = kAtLower;
       }
-      if (nleft == 0 && nbreak == N) {  // every variable is at a bound
+      if (nleft == 0 && nbreak == n) {  // every variable is at a bound
         dtm = dt;
         all_hit = true;
         break;

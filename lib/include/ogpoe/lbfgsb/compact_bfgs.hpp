@@ -11,14 +11,20 @@
 #include <Eigen/Core>
 
 #include "ogpoe/lbfgsb/dense.hpp"
+#include "ogpoe/lbfgsb/views.hpp"
 
 namespace ogpoe::lbfgsb_detail {
 
-template <int N, int M>
 class CompactBfgs {
  public:
-  using Vector = Eigen::Matrix<double, N, 1>;
-  using SmallVector = Eigen::Matrix<double, 2 * M, 1>;
+  /// Over caller-owned arrays: ws, wy n x m; square 3 m x m (S'Y, S'S, T's factor).
+  CompactBfgs(int n, int m, double* ws, double* wy, double* square) noexcept
+      : ws_(ws, n, m),
+        wy_(wy, n, m),
+        sy_(square, m, m),
+        ss_(square + m * m, m, m),
+        wt_(square + 2 * m * m, m, m),
+        m_(m) {}
 
   /// Forgets every correction pair (B = I).
   void reset() noexcept {
@@ -30,33 +36,33 @@ class CompactBfgs {
   int col() const noexcept { return col_; }
   double theta() const noexcept { return theta_; }
   /// Ring-buffer column of the j-th oldest pair (j = 0 .. col-1).
-  int column(int j) const noexcept { return (head_ + j) % M; }
-  const Eigen::Matrix<double, N, M>& ws() const noexcept { return ws_; }
-  const Eigen::Matrix<double, N, M>& wy() const noexcept { return wy_; }
+  int column(int j) const noexcept { return (head_ + j) % m_; }
+  int capacity() const noexcept { return m_; }
+  const Mat& ws() const noexcept { return ws_; }
+  const Mat& wy() const noexcept { return wy_; }
   /// (S'Y)(i, j) for i >= j, pairs in age order.
   double sy(int i, int j) const noexcept { return sy_(i, j); }
 
   /// Appends the pair (s, y) with s'y = sty > 0, y'y = yty, s's = sts (dropping the oldest when
   /// full) and sets theta = y'y / s'y (docs/lbfgsb.md (6)). Reference routine matupd.
   /// Returns true when the oldest pair was dropped.
-  bool update(const Vector& s, const Vector& y, double sty, double yty, double sts) noexcept {
+  bool update(const Vec& s, const Vec& y, double sty, double yty, double sts) noexcept {
     int tail;
-    const bool full = (col_ == M);
+    const bool full = (col_ == m_);
     if (!full) {
-      tail = (head_ + col_) % M;
+      tail = (head_ + col_) % m_;
       ++col_;
     } else {
       tail = head_;
-      head_ = (head_ + 1) % M;
+      head_ = (head_ + 1) % m_;
     }
     ws_.col(tail) = s;
     wy_.col(tail) = y;
     theta_ = yty / sty;
     if (full) {
       // Drop the oldest pair: shift the upper triangle of S'S and the lower triangle of S'Y.
-      // Copied through a temporary, never in place (see ReducedMiddle::pair_added).
-      ss_.topLeftCorner(M - 1, M - 1) = ss_.bottomRightCorner(M - 1, M - 1).eval();
-      sy_.topLeftCorner(M - 1, M - 1) = sy_.bottomRightCorner(M - 1, M - 1).eval();
+      shift_up_left(ss_, m_);
+      shift_up_left(sy_, m_);
     }
     const int last = col_ - 1;
     for (int j = 0; j < last; ++j) {
@@ -86,7 +92,7 @@ class CompactBfgs {
   ///   M^-1 = [ D^1/2      0 ] [ -D^1/2  D^-1/2 L' ]
   ///          [ -L D^-1/2  J ] [  0      J'        ]
   /// i.e. two block-triangular solves costing O(m^2).
-  bool times_middle(const SmallVector& v, SmallVector& p) const noexcept {
+  bool times_middle(const Vec& v, Vec& p) const noexcept {
     if (col_ == 0) return true;
     const int c = col_;
     p(c) = v(c);
@@ -108,11 +114,12 @@ class CompactBfgs {
   }
 
  private:
-  Eigen::Matrix<double, N, M> ws_;  // S, ring buffer
-  Eigen::Matrix<double, N, M> wy_;  // Y, ring buffer
-  Eigen::Matrix<double, M, M> sy_;  // S'Y in age order (lower triangle used)
-  Eigen::Matrix<double, M, M> ss_;  // S'S in age order (upper triangle used)
-  Eigen::Matrix<double, M, M> wt_;  // upper Cholesky factor of T
+  Mat ws_;  // S, ring buffer
+  Mat wy_;  // Y, ring buffer
+  Mat sy_;  // S'Y in age order (lower triangle used)
+  Mat ss_;  // S'S in age order (upper triangle used)
+  Mat wt_;  // upper Cholesky factor of T
+  int m_;
   double theta_ = 1.0;
   int col_ = 0;
   int head_ = 0;

@@ -23,16 +23,18 @@
 #include "ogpoe/lbfgsb/box.hpp"
 #include "ogpoe/lbfgsb/compact_bfgs.hpp"
 #include "ogpoe/lbfgsb/dense.hpp"
+#include "ogpoe/lbfgsb/views.hpp"
 
 namespace ogpoe::lbfgsb_detail {
 
-template <int N, int M>
+/// Scratch of the subspace step, over the solver's workspace: wn 2m x 2m, wv and mc of 2 m, r and
+/// xp of n entries.
 struct SubspaceWork {
-  Eigen::Matrix<double, 2 * M, 2 * M> wn;  // U, the factor of K (upper triangle)
-  Eigen::Matrix<double, 2 * M, 1> wv;      // W'Z d and K^-1 W'Z d
-  Eigen::Matrix<double, 2 * M, 1> mc;      // M c
-  Eigen::Matrix<double, N, 1> r;           // reduced gradient, then the step, free coordinates
-  Eigen::Matrix<double, N, 1> xp;          // Cauchy point backup for the fallback
+  Mat wn;  // U, the factor of K (upper triangle)
+  Vec wv;  // W'Z d and K^-1 W'Z d
+  Vec mc;  // M c
+  Vec r;   // reduced gradient, then the step, free coordinates
+  Vec xp;  // Cauchy point backup for the fallback
 };
 
 /// The free-set-dependent products inside K, kept up to date incrementally (reference formk):
@@ -41,36 +43,42 @@ struct SubspaceWork {
 /// A new pair costs O(n m); a change of the free set costs O(m^2) per variable that entered or
 /// left; so an iteration costs O(n m + m^3) unless the free set changes wholesale, when a full
 /// O(n m^2) rebuild is cheaper and is done instead.
-template <int N, int M>
 class ReducedMiddle {
  public:
-  using IndexVector = Eigen::Matrix<int, N, 1>;
+  /// Over caller-owned arrays: square 3 m x m (Y'ZZ'Y, S'AA'S, L_a / R_z), ints 2 n.
+  ReducedMiddle(int n, int m, double* square, int* ints) noexcept
+      : yzy_(square, m, m),
+        sas_(square + m * m, m, m),
+        mix_(square + 2 * m * m, m, m),
+        mask_(ints, n),
+        changed_(ints + n, n),
+        n_(n),
+        m_(m) {}
 
   /// The memory was emptied.
   void reset() noexcept { valid_ = 0; }
   /// A pair was appended; `dropped_oldest` when the memory was full and the oldest pair left.
   void pair_added(bool dropped_oldest) noexcept {
     if (!dropped_oldest) return;
-    // Pair ages shift by one. Copy through a temporary: GCC 12 -O3 miscompiles the equivalent
-    // in-place nested loop (loop distribution into memcpy; reproduced in tests).
-    yzy_.topLeftCorner(M - 1, M - 1) = yzy_.bottomRightCorner(M - 1, M - 1).eval();
-    sas_.topLeftCorner(M - 1, M - 1) = sas_.bottomRightCorner(M - 1, M - 1).eval();
-    mix_.topLeftCorner(M - 1, M - 1) = mix_.bottomRightCorner(M - 1, M - 1).eval();
+    // Pair ages shift by one.
+    shift_up_left(yzy_, m_);
+    shift_up_left(sas_, m_);
+    shift_up_left(mix_, m_);
     if (valid_ > 0) --valid_;
   }
 
   /// Brings the products up to date for the free set index(0 .. nfree-1) (active set
   /// index(nfree .. N-1), membership flags in `free_flag`), then forms and factors K (12)-(13).
   /// False when K is numerically singular.
-  bool factor(const CompactBfgs<N, M>& bfgs, const IndexVector& index, int nfree,
-              const IndexVector& free_flag, SubspaceWork<N, M>& w) noexcept {
+  bool factor(const CompactBfgs& bfgs, const IntVec& index, int nfree, const IntVec& free_flag,
+              SubspaceWork& w) noexcept {
     const int col = bfgs.col();
     // Variables that entered (now free) or left (now active) since the products were formed.
     int nchanged = 0;
     if (valid_ > 0) {
-      for (int i = 0; i < N; ++i)
+      for (int i = 0; i < n_; ++i)
         if (free_flag(i) != mask_(i)) changed_(nchanged++) = i;
-      if (2 * nchanged > N) valid_ = 0;  // cheaper to rebuild
+      if (2 * nchanged > n_) valid_ = 0;  // cheaper to rebuild
     }
     if (valid_ > 0 && nchanged > 0) update_old_pairs(bfgs, nchanged);
     for (int p = valid_; p < col; ++p) add_pair(bfgs, p, index, nfree);
@@ -80,7 +88,7 @@ class ReducedMiddle {
   }
 
  private:
-  void update_old_pairs(const CompactBfgs<N, M>& bfgs, int nchanged) noexcept {
+  void update_old_pairs(const CompactBfgs& bfgs, int nchanged) noexcept {
     const auto& ws = bfgs.ws();
     const auto& wy = bfgs.wy();
     for (int i = 0; i < valid_; ++i) {
@@ -105,8 +113,7 @@ class ReducedMiddle {
   }
 
   /// Row and column of pair p over the current free and active sets.
-  void add_pair(const CompactBfgs<N, M>& bfgs, int p, const IndexVector& index,
-                int nfree) noexcept {
+  void add_pair(const CompactBfgs& bfgs, int p, const IntVec& index, int nfree) noexcept {
     const auto& ws = bfgs.ws();
     const auto& wy = bfgs.wy();
     const int pp = bfgs.column(p);
@@ -120,7 +127,7 @@ class ReducedMiddle {
         sy_free_jp += ws(k, pj) * wy(k, pp);
       }
       double ss = 0.0, sy_act_pj = 0.0, sy_act_jp = 0.0;
-      for (int i = nfree; i < N; ++i) {
+      for (int i = nfree; i < n_; ++i) {
         const int k = index(i);
         ss += ws(k, pp) * ws(k, pj);
         sy_act_pj += ws(k, pp) * wy(k, pj);
@@ -133,7 +140,7 @@ class ReducedMiddle {
     }
   }
 
-  bool form_and_factor(const CompactBfgs<N, M>& bfgs, SubspaceWork<N, M>& w) noexcept {
+  bool form_and_factor(const CompactBfgs& bfgs, SubspaceWork& w) noexcept {
     const int col = bfgs.col();
     const double theta = bfgs.theta();
     auto& wn = w.wn;
@@ -166,19 +173,18 @@ class ReducedMiddle {
     return cholesky_upper(wn, col, col);
   }
 
-  Eigen::Matrix<double, M, M> yzy_, sas_, mix_;
-  IndexVector mask_;     // free flags the products were formed for
-  IndexVector changed_;  // variables whose free flag changed
-  int valid_ = 0;        // leading pairs whose products are current for mask_
+  Mat yzy_, sas_, mix_;
+  IntVec mask_;     // free flags the products were formed for
+  IntVec changed_;  // variables whose free flag changed
+  int n_;
+  int m_;
+  int valid_ = 0;  // leading pairs whose products are current for mask_
 };
 
 /// r = -Z'(g + theta (z - x) - W M c) on the free coordinates ((10) negated). Reference cmprlb.
-template <int N, int M>
-bool reduced_gradient(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N, 1>& x,
-                      const Eigen::Matrix<double, N, 1>& g, const Eigen::Matrix<double, N, 1>& z,
-                      const Eigen::Matrix<double, 2 * M, 1>& c,
-                      const Eigen::Matrix<int, N, 1>& index, int nfree,
-                      SubspaceWork<N, M>& w) noexcept {
+inline bool reduced_gradient(const CompactBfgs& bfgs, const Vec& x, const Vec& g, const Vec& z,
+                             const Vec& c, const IntVec& index, int nfree,
+                             SubspaceWork& w) noexcept {
   const int col = bfgs.col();
   const double theta = bfgs.theta();
   for (int i = 0; i < nfree; ++i) {
@@ -200,12 +206,9 @@ bool reduced_gradient(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double,
 
 /// Minimises the model over the free variables starting from the Cauchy point z (modified in
 /// place). w.r holds the reduced gradient from reduced_gradient(). Reference subsm (v3.0).
-template <int N, int M>
-bool subspace_step(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N, 1>& x,
-                   const Eigen::Matrix<double, N, 1>& g, const Eigen::Matrix<double, N, 1>& lower,
-                   const Eigen::Matrix<double, N, 1>& upper, const Eigen::Matrix<int, N, 1>& nbd,
-                   const Eigen::Matrix<int, N, 1>& index, int nfree, SubspaceWork<N, M>& w,
-                   Eigen::Matrix<double, N, 1>& z) noexcept {
+inline bool subspace_step(const CompactBfgs& bfgs, const Vec& x, const Vec& g,
+                          const ConstVec& lower, const ConstVec& upper, const IntVec& nbd,
+                          const IntVec& index, int nfree, SubspaceWork& w, Vec& z) noexcept {
   const int col = bfgs.col();
   const double theta = bfgs.theta();
   const auto& ws = bfgs.ws();
@@ -267,7 +270,7 @@ bool subspace_step(const CompactBfgs<N, M>& bfgs, const Eigen::Matrix<double, N,
   if (!projected) return true;
   // Keep the projected point only if it is a descent direction from x_k.
   double dd = 0.0;
-  for (int i = 0; i < N; ++i) dd += (z(i) - x(i)) * g(i);
+  for (int i = 0; i < x.size(); ++i) dd += (z(i) - x(i)) * g(i);
   if (dd <= 0.0) return true;
   // Otherwise: the truncated step z + alpha d, alpha = max{a <= 1 : feasible} (14).
   z = w.xp;
