@@ -76,10 +76,11 @@ struct CauchyWork {
 
 /// Computes the generalized Cauchy point xcp from x (feasible) and its gradient g; updates the
 /// variable states `where`. False only when a product with M fails (singular factor).
-inline bool generalized_cauchy_point(const Vec& x, const ConstVec& lower, const ConstVec& upper,
-                                     const IntVec& nbd, const Vec& g, IntVec& where,
-                                     const CompactBfgs& bfgs, double pg_norm, CauchyWork& w,
-                                     Vec& xcp) noexcept {
+[[gnu::noinline]] inline bool generalized_cauchy_point(const Vec& x, const ConstVec& lower,
+                                                       const ConstVec& upper, const IntVec& nbd,
+                                                       const Vec& g, IntVec& where,
+                                                       const CompactBfgs& bfgs, double pg_norm,
+                                                       CauchyWork& w, Vec& xcp) noexcept {
   constexpr double kEps = std::numeric_limits<double>::epsilon();
   const int n = static_cast<int>(x.size());
   const int col = bfgs.col();

@@ -89,19 +89,25 @@ class ReducedMiddle {
 
  private:
   void update_old_pairs(const CompactBfgs& bfgs, int nchanged) noexcept {
-    const auto& ws = bfgs.ws();
-    const auto& wy = bfgs.wy();
+    // Raw column pointers in the inner loops: a map's run-time stride costs an address
+    // computation per element that a fixed-size matrix did not (same arithmetic, same order).
+    const int* changed = changed_.data();
+    const int* mask = mask_.data();
     for (int i = 0; i < valid_; ++i) {
       const int pi = bfgs.column(i);
+      const double* ws_i = &bfgs.ws()(0, pi);
+      const double* wy_i = &bfgs.wy()(0, pi);
       for (int j = 0; j < valid_; ++j) {
         const int pj = bfgs.column(j);
+        const double* ws_j = &bfgs.ws()(0, pj);
+        const double* wy_j = &bfgs.wy()(0, pj);
         double dyy = 0.0, dss = 0.0, dsy = 0.0;  // (entered - left) contributions
         for (int c = 0; c < nchanged; ++c) {
-          const int k = changed_(c);
-          const double sign = mask_(k) ? -1.0 : 1.0;  // was free: left; else entered
-          dyy += sign * wy(k, pi) * wy(k, pj);
-          dss += sign * ws(k, pi) * ws(k, pj);
-          dsy += sign * ws(k, pi) * wy(k, pj);
+          const int k = changed[c];
+          const double sign = mask[k] ? -1.0 : 1.0;  // was free: left; else entered
+          dyy += sign * wy_i[k] * wy_j[k];
+          dss += sign * ws_i[k] * ws_j[k];
+          dsy += sign * ws_i[k] * wy_j[k];
         }
         if (i >= j) {
           yzy_(i, j) += dyy;  // Z gains the entered variables
@@ -114,24 +120,27 @@ class ReducedMiddle {
 
   /// Row and column of pair p over the current free and active sets.
   void add_pair(const CompactBfgs& bfgs, int p, const IntVec& index, int nfree) noexcept {
-    const auto& ws = bfgs.ws();
-    const auto& wy = bfgs.wy();
     const int pp = bfgs.column(p);
+    const double* ws_p = &bfgs.ws()(0, pp);
+    const double* wy_p = &bfgs.wy()(0, pp);
+    const int* idx = index.data();
     for (int j = 0; j < bfgs.col(); ++j) {
       const int pj = bfgs.column(j);
+      const double* ws_j = &bfgs.ws()(0, pj);
+      const double* wy_j = &bfgs.wy()(0, pj);
       double yy = 0.0, sy_free_pj = 0.0, sy_free_jp = 0.0;
       for (int i = 0; i < nfree; ++i) {
-        const int k = index(i);
-        yy += wy(k, pp) * wy(k, pj);
-        sy_free_pj += ws(k, pp) * wy(k, pj);
-        sy_free_jp += ws(k, pj) * wy(k, pp);
+        const int k = idx[i];
+        yy += wy_p[k] * wy_j[k];
+        sy_free_pj += ws_p[k] * wy_j[k];
+        sy_free_jp += ws_j[k] * wy_p[k];
       }
       double ss = 0.0, sy_act_pj = 0.0, sy_act_jp = 0.0;
       for (int i = nfree; i < n_; ++i) {
-        const int k = index(i);
-        ss += ws(k, pp) * ws(k, pj);
-        sy_act_pj += ws(k, pp) * wy(k, pj);
-        sy_act_jp += ws(k, pj) * wy(k, pp);
+        const int k = idx[i];
+        ss += ws_p[k] * ws_j[k];
+        sy_act_pj += ws_p[k] * wy_j[k];
+        sy_act_jp += ws_j[k] * wy_p[k];
       }
       yzy_(p, j) = yzy_(j, p) = yy;
       sas_(p, j) = sas_(j, p) = ss;
@@ -182,9 +191,9 @@ class ReducedMiddle {
 };
 
 /// r = -Z'(g + theta (z - x) - W M c) on the free coordinates ((10) negated). Reference cmprlb.
-inline bool reduced_gradient(const CompactBfgs& bfgs, const Vec& x, const Vec& g, const Vec& z,
-                             const Vec& c, const IntVec& index, int nfree,
-                             SubspaceWork& w) noexcept {
+[[gnu::noinline]] inline bool reduced_gradient(const CompactBfgs& bfgs, const Vec& x, const Vec& g,
+                                               const Vec& z, const Vec& c, const IntVec& index,
+                                               int nfree, SubspaceWork& w) noexcept {
   const int col = bfgs.col();
   const double theta = bfgs.theta();
   for (int i = 0; i < nfree; ++i) {
@@ -192,13 +201,17 @@ inline bool reduced_gradient(const CompactBfgs& bfgs, const Vec& x, const Vec& g
     w.r(i) = -theta * (z(k) - x(k)) - g(k);
   }
   if (!bfgs.times_middle(c, w.mc)) return false;
+  const int* idx = index.data();
+  double* __restrict r = w.r.data();  // no alias of S or Y: lets GCC vectorise the loops
   for (int j = 0; j < col; ++j) {
     const int pj = bfgs.column(j);
+    const double* __restrict wy_j = &bfgs.wy()(0, pj);
+    const double* __restrict ws_j = &bfgs.ws()(0, pj);
     const double a1 = w.mc(j);
     const double a2 = theta * w.mc(col + j);
     for (int i = 0; i < nfree; ++i) {
-      const int k = index(i);
-      w.r(i) += bfgs.wy()(k, pj) * a1 + bfgs.ws()(k, pj) * a2;
+      const int k = idx[i];
+      r[i] += wy_j[k] * a1 + ws_j[k] * a2;
     }
   }
   return true;
@@ -206,23 +219,26 @@ inline bool reduced_gradient(const CompactBfgs& bfgs, const Vec& x, const Vec& g
 
 /// Minimises the model over the free variables starting from the Cauchy point z (modified in
 /// place). w.r holds the reduced gradient from reduced_gradient(). Reference subsm (v3.0).
-inline bool subspace_step(const CompactBfgs& bfgs, const Vec& x, const Vec& g,
-                          const ConstVec& lower, const ConstVec& upper, const IntVec& nbd,
-                          const IntVec& index, int nfree, SubspaceWork& w, Vec& z) noexcept {
+[[gnu::noinline]] inline bool subspace_step(const CompactBfgs& bfgs, const Vec& x, const Vec& g,
+                                            const ConstVec& lower, const ConstVec& upper,
+                                            const IntVec& nbd, const IntVec& index, int nfree,
+                                            SubspaceWork& w, Vec& z) noexcept {
   const int col = bfgs.col();
   const double theta = bfgs.theta();
-  const auto& ws = bfgs.ws();
-  const auto& wy = bfgs.wy();
   auto& d = w.r;
+  const int* idx = index.data();
+  double* __restrict dp = d.data();
   // wv = W'Z r.
   for (int j = 0; j < col; ++j) {
     const int pj = bfgs.column(j);
+    const double* __restrict wy_j = &bfgs.wy()(0, pj);
+    const double* __restrict ws_j = &bfgs.ws()(0, pj);
     double t1 = 0.0;
     double t2 = 0.0;
     for (int i = 0; i < nfree; ++i) {
-      const int k = index(i);
-      t1 += wy(k, pj) * d(i);
-      t2 += ws(k, pj) * d(i);
+      const int k = idx[i];
+      t1 += wy_j[k] * dp[i];
+      t2 += ws_j[k] * dp[i];
     }
     w.wv(j) = t1;
     w.wv(col + j) = theta * t2;
@@ -234,11 +250,13 @@ inline bool subspace_step(const CompactBfgs& bfgs, const Vec& x, const Vec& g,
   // d = (1/theta) r + (1/theta^2) Z'W wv  ((12) applied to r).
   for (int j = 0; j < col; ++j) {
     const int pj = bfgs.column(j);
+    const double* __restrict wy_j = &bfgs.wy()(0, pj);
+    const double* __restrict ws_j = &bfgs.ws()(0, pj);
     const double a1 = w.wv(j) / theta;
     const double a2 = w.wv(col + j);
     for (int i = 0; i < nfree; ++i) {
-      const int k = index(i);
-      d(i) += wy(k, pj) * a1 + ws(k, pj) * a2;
+      const int k = idx[i];
+      dp[i] += wy_j[k] * a1 + ws_j[k] * a2;
     }
   }
   d.head(nfree) *= 1.0 / theta;
