@@ -575,7 +575,11 @@ int main(int argc, char** argv) {
       sizeof(SarcosModel), sizeof(SarcosModel::Snapshot), sizeof(SarcosExpert),
       sizeof(ogpoe::GpPredictor<kSarcosD, kSarcosM, kSarcosR>), sizeof(SarcosTrainer),
       sizeof(SarcosBound), sizeof(SarcosLbfgsb), sizeof(CtrModel), sizeof(CtrModel::Snapshot));
-  if (FILE* su = std::fopen(OGPOE_WCET_SU_FILE, "r")) {
+  // OGPOE_WCET_SU_FILE lists rt_path.cpp's frames first, then the library's ('|'-separated):
+  // this report shows the first.
+  const std::string su_files = OGPOE_WCET_SU_FILE;
+  const std::string rt_su = su_files.substr(0, su_files.find('|'));
+  if (FILE* su = std::fopen(rt_su.c_str(), "r")) {
     // The entry points and the predict chain; test_memory_bounds.cpp bounds them all.
     std::printf("  stack frames (-fstack-usage, rt_path.cpp; bytes, qualifier, function):\n");
     static char line[8192];
@@ -602,7 +606,7 @@ int main(int argc, char** argv) {
                 total);
     std::fclose(su);
   } else {
-    std::printf("  stack frames: %s not found (built elsewhere?)\n", OGPOE_WCET_SU_FILE);
+    std::printf("  stack frames: %s not found (built elsewhere?)\n", rt_su.c_str());
   }
   std::printf("\n  heap calls during measurement: %llu\n  results: %s/summary.csv\n",
               static_cast<unsigned long long>(heap_calls), o.out.c_str());

@@ -114,7 +114,7 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
 
 struct Frame {
   /// Index in OGPOE_WCET_SU_FILE: 0 rt_path, 1 the SARCOS shape, 2 the CTR shape, 3 the level-3
-  /// kernels (ogpoe::dense).
+  /// kernels (ogpoe::dense), 4 the L-BFGS-B algorithm (ogpoe::lbfgsb).
   int file = 0;
   std::string function;
   long bytes = -1;
@@ -201,8 +201,9 @@ TEST(MemoryBounds, RtPathStackFramesAreStaticAndBounded) {
   long total = 0, largest = 0;
   std::size_t counted = 0;
   for (const Frame& fr : frames) {
-    // The SARCOS training path: rt_path.cpp, its shape's library code and the kernels it calls.
-    if (fr.file == 0 || fr.file == 1 || fr.file == 3) {
+    // The SARCOS training path: rt_path.cpp, its shape's library code, the kernels and the
+    // optimiser it calls.
+    if (fr.file == 0 || fr.file == 1 || fr.file == 3 || fr.file == 4) {
       total += fr.bytes;
       largest = std::max(largest, fr.bytes);
       ++counted;
