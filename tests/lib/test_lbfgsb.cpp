@@ -113,6 +113,31 @@ TEST(Lbfgsb, InconsistentBoundsReturnWithoutEvaluating) {
   EXPECT_EQ(f.calls, 0);
 }
 
+TEST(Lbfgsb, TheCoreRefusesAnIncompleteWorkspaceWithoutEvaluating) {
+  // The core (lib/src/lbfgsb/minimize.cpp) takes its arrays from the caller: a missing array or
+  // a non-positive size is refused before the objective is called.
+  struct Counter {
+    int calls = 0;
+  } counter;
+  const auto evaluate = [](void* c) {
+    ++static_cast<Counter*>(c)->calls;
+    return 0.0;
+  };
+  double x[2] = {0.0, 0.0}, g[2] = {0.0, 0.0};
+  const double lo[2] = {-1.0, -1.0}, up[2] = {1.0, 1.0};
+  ogpoe::lbfgsb_detail::Workspace empty;
+  EXPECT_EQ(ogpoe::lbfgsb_detail::minimize(empty, evaluate, &counter, x, g, lo, up, {}).status,
+            ogpoe::LbfgsbStatus::InvalidBounds);
+  ogpoe::lbfgsb_detail::Workspace sized_but_no_arrays;
+  sized_but_no_arrays.n = 2;
+  sized_but_no_arrays.m = 10;
+  EXPECT_EQ(
+      ogpoe::lbfgsb_detail::minimize(sized_but_no_arrays, evaluate, &counter, x, g, lo, up, {})
+          .status,
+      ogpoe::LbfgsbStatus::InvalidBounds);
+  EXPECT_EQ(counter.calls, 0);
+}
+
 TEST(Lbfgsb, NanObjectiveStopsAtLastFinitePoint) {
   // f is finite only for x < 1.5; the first steps jump past it towards the minimiser at 3.
   struct Partial {
