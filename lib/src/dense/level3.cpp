@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <cstring>
 
 namespace ogpoe::dense {
 namespace {
@@ -43,6 +44,14 @@ bool square(const ConstMatrixView& v) noexcept {
   return v.rows == v.cols;
 }
 void set_zero(const MatrixView& c) noexcept {
+  // A small contiguous output in one fill: at the 1-D toy's sizes the per-column fills cost 4 %
+  // of the bound. Larger ones stay column by column (memset of more than 2 KiB is glibc's
+  // `rep stosb`, no faster here, and callgrind counts it per byte).
+  const std::size_t count = static_cast<std::size_t>(c.rows) * static_cast<std::size_t>(c.cols);
+  if (c.stride == c.rows && count <= 256) {
+    std::memset(c.data, 0, sizeof(double) * count);  // all-zero bytes are +0.0 in IEEE 754
+    return;
+  }
   for (int j = 0; j < c.cols; ++j)
     for (int i = 0; i < c.rows; ++i) c.data[i + static_cast<std::ptrdiff_t>(j) * c.stride] = 0.0;
 }
