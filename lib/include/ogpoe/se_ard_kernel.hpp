@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
-#include "ogpoe/dense/eigen_views.hpp"
+#include "ogpoe/dense/products.hpp"
 
 namespace ogpoe {
 
@@ -97,8 +97,7 @@ struct SeArdKernel {
     if (grad_A != nullptr || grad_B == nullptr) {
       Mat<D, RK, D, MRK> BWt;
       BWt.resize(D, W.rows());
-      ok &= dense::gemm(1.0, dense::cview(B), kN, dense::cview(W), dense::Op::Transposed, 0.0,
-                        dense::view(BWt), pack);
+      ok &= dense::product<kN, dense::Op::Transposed>(1.0, B, W, 0.0, BWt, pack);
       for (int d = 0; d < D; ++d) quad(d) -= 2.0 * A.row(d).dot(BWt.row(d));
       if (grad_A != nullptr)
         for (int d = 0; d < D; ++d)
@@ -106,15 +105,14 @@ struct SeArdKernel {
       if (grad_B != nullptr) {
         Mat<D, CK, D, MCK> AW;
         AW.resize(D, W.cols());
-        ok &=
-            dense::gemm(1.0, dense::cview(A), kN, dense::cview(W), kN, 0.0, dense::view(AW), pack);
+        ok &= dense::product<kN, kN>(1.0, A, W, 0.0, AW, pack);
         for (int d = 0; d < D; ++d)
           grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
       }
     } else {
       Mat<D, CK, D, MCK> AW;
       AW.resize(D, W.cols());
-      ok &= dense::gemm(1.0, dense::cview(A), kN, dense::cview(W), kN, 0.0, dense::view(AW), pack);
+      ok &= dense::product<kN, kN>(1.0, A, W, 0.0, AW, pack);
       for (int d = 0; d < D; ++d) {
         quad(d) -= 2.0 * AW.row(d).dot(B.row(d));
         grad_B->row(d) += w(d) * (AW.row(d) - B.row(d).cwiseProduct(cs));
@@ -142,8 +140,7 @@ struct SeArdKernel {
     const Mat<RK, 1, MRK, 1> s = S.rowwise().sum();
     Mat<D, RK, D, MRK> AS;
     AS.resize(D, S.rows());
-    const bool ok = dense::gemm(1.0, dense::cview(A), dense::Op::Plain, dense::cview(S),
-                                dense::Op::Plain, 0.0, dense::view(AS), pack);
+    const bool ok = dense::product<dense::Op::Plain, dense::Op::Plain>(1.0, A, S, 0.0, AS, pack);
     const Vector w = inverse_squared_lengthscales();
     for (int d = 0; d < D; ++d) {
       const double quad =

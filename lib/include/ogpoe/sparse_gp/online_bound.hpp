@@ -13,7 +13,7 @@
 #include <cstddef>
 
 #include "ogpoe/cholesky.hpp"
-#include "ogpoe/dense/eigen_views.hpp"
+#include "ogpoe/dense/products.hpp"
 #include "ogpoe/se_ard_kernel.hpp"
 #include "ogpoe/sparse_gp/types.hpp"
 #include "ogpoe/status.hpp"
@@ -154,16 +154,15 @@ class OnlineBound {
 
 // Out of line (not implicitly inline): `extern template class OnlineBound<...>` in
 // ogpoe/precompiled.hpp then keeps the shipped shapes out of every other translation unit.
-// Every product goes through the level-3 kernels (ogpoe/dense/level3.hpp), compiled once for all
-// shapes; a kernel fails only on a shape or buffer mismatch, which this class rules out by
+// Every product goes through ogpoe/dense/products.hpp: the level-3 kernels (ogpoe/dense/level3.hpp,
+// compiled once for all shapes), or at small fixed sizes (M <= 20) Eigen's fixed-size
+// expressions. A kernel fails only on a shape or buffer mismatch, which this class rules out by
 // construction, and evaluate() then reports failure like a failed factorisation.
 template <int D, int M, int R, int MaxN>
 bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, const MatDM& Z,
                                           double jitter_relative, double& F,
                                           Gradient* grad) noexcept {
-  using dense::cview;
   using dense::Op;
-  using dense::view;
   using Eigen::StrictlyUpper;
   constexpr Op kN = Op::Plain;
   constexpr Op kT = Op::Transposed;
@@ -190,37 +189,38 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   Lb_ = Kbb_;
   if (!cholesky_in_place(Lb_)) return false;
   Lbinv_.setIdentity();
-  ok &= dense::trsm_left_lower(cview(Lb_), view(Lbinv_), pack);
+  ok &= dense::triangular_solve(Lb_, Lbinv_, pack);
 
   // B2: Psi_f = L_b^-1 K_bf / sn, G = Psi_f Psi_f' (+ Psi_a P_a Psi_a').
   kern.cross(Z, X, Kbf);
-  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kN, cview(Kbf), view(Psif), pack);
+  ok &= dense::triangular_product<kN>(1.0, Lbinv_, Kbf, Psif, pack);
   Psif *= isn;
   // Symmetric rank-n update: half the work of the general product.
   Gf_.setZero();
-  ok &= dense::syrk_lower(1.0, cview(Psif), view(Gf_), pack);
+  ok &= dense::rank_update(1.0, Psif, Gf_, pack);
   Gf_.template triangularView<StrictlyUpper>() = Gf_.transpose();
   G_ = Gf_;
-  ok &= dense::gemm(isn2, cview(Kbf), kN, cview(Y), kN, 0.0, view(C_), pack);  // B3
-  if (has_old_) {  // c = K_bf Y / sn2 + K_ba H_a
+  ok &= dense::product<kN, kN>(isn2, Kbf, Y, 0.0, C_, pack);  // B3
+  // c = K_bf Y / sn2 + K_ba H_a
+  if (has_old_) {
     if (shared_inducing_) {
       Kba_ = Kbb_;  // the same variables: Cov(u_b, u_a) = K_bb + jitter (set_shared_inducing)
     } else {
       kern.cross(Z, Za_, Kba_);
     }
-    ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kN, cview(Kba_), view(Psia_), pack);
-    ok &= dense::gemm(1.0, cview(Psia_), kN, cview(Pa_), kN, 0.0, view(PsiaP_), pack);
-    ok &= dense::gemm(1.0, cview(PsiaP_), kN, cview(Psia_), kT, 1.0, view(G_), pack);
-    ok &= dense::gemm(1.0, cview(Kba_), kN, cview(Ha_), kN, 1.0, view(C_), pack);
+    ok &= dense::triangular_product<kN>(1.0, Lbinv_, Kba_, Psia_, pack);
+    ok &= dense::product<kN, kN>(1.0, Psia_, Pa_, 0.0, PsiaP_, pack);
+    ok &= dense::product<kN, kT>(1.0, PsiaP_, Psia_, 1.0, G_, pack);
+    ok &= dense::product<kN, kN>(1.0, Kba_, Ha_, 1.0, C_, pack);
   }
   // B4: A' = I + G = L_b^-1 A L_b^-T, L_D = chol(A'), u = L_D^-1 L_b^-1 c.
   LD_ = G_;
   LD_.diagonal().array() += 1.0;
   if (!ok || !cholesky_in_place(LD_)) return false;
   LDinv_.setIdentity();
-  ok &= dense::trsm_left_lower(cview(LD_), view(LDinv_), pack);
-  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kN, cview(C_), view(tmpMR_), pack);
-  ok &= dense::trmm_left_lower(1.0, cview(LDinv_), kN, cview(tmpMR_), view(u_), pack);
+  ok &= dense::triangular_solve(LD_, LDinv_, pack);
+  ok &= dense::triangular_product<kN>(1.0, Lbinv_, C_, tmpMR_, pack);
+  ok &= dense::triangular_product<kN>(1.0, LDinv_, tmpMR_, u_, pack);
   if (!ok) return false;
 
   // B5: the bound.
@@ -256,14 +256,14 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   tmpMM_ -= G_;
   ok &= sandwich(tmpMM_, Kbb_bar_);
   Kbb_bar_ *= 0.5 * Rd;
-  ok &= dense::gemm(-0.5, cview(alpha_), kN, cview(alpha_), kT, 1.0, view(Kbb_bar_), pack);
+  ok &= dense::product<kN, kT>(-0.5, alpha_, alpha_, 1.0, Kbb_bar_, pack);
   // G2: residual E = Y - K_fb alpha; dF/dK_bf = (R Cvar K_bf + alpha E') / sn2.
   auto resid = resid_.topRows(n_);
   auto Kbf_bar = Kbf_bar_.leftCols(n_);
   resid = Y;
-  ok &= dense::gemm(-1.0, cview(Kbf), kT, cview(alpha_), kN, 1.0, view(resid), pack);
-  ok &= dense::gemm(Rd, cview(Cvar_), kN, cview(Kbf), kN, 0.0, view(Kbf_bar), pack);
-  ok &= dense::gemm(1.0, cview(alpha_), kN, cview(resid), kT, 1.0, view(Kbf_bar), pack);
+  ok &= dense::product<kT, kN>(-1.0, Kbf, alpha_, 1.0, resid, pack);
+  ok &= dense::product<kN, kN>(Rd, Cvar_, Kbf, 0.0, Kbf_bar, pack);
+  ok &= dense::product<kN, kT>(1.0, alpha_, resid, 1.0, Kbf_bar, pack);
   Kbf_bar *= isn2;
 
   grad->log_sf2 = 0.0;
@@ -279,11 +279,11 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
   grad->log_sf2 += -0.5 * Rd * isn2 * n * sf2;
   if (has_old_) {
     // G4: dF/dK_ba = R Cvar K_ba P_a + alpha (H_a - P_a K_ab alpha)'; K_ba P_a = L_b Psi_a P_a.
-    ok &= dense::trmm_left_lower(1.0, cview(Lb_), kN, cview(PsiaP_), view(KbaP_), pack);
-    ok &= dense::gemm(Rd, cview(Cvar_), kN, cview(KbaP_), kN, 0.0, view(Kba_bar_), pack);
+    ok &= dense::triangular_product<kN>(1.0, Lb_, PsiaP_, KbaP_, pack);
+    ok &= dense::product<kN, kN>(Rd, Cvar_, KbaP_, 0.0, Kba_bar_, pack);
     tmpMR_ = Ha_;
-    ok &= dense::gemm(-1.0, cview(KbaP_), kT, cview(alpha_), kN, 1.0, view(tmpMR_), pack);
-    ok &= dense::gemm(1.0, cview(alpha_), kN, cview(tmpMR_), kT, 1.0, view(Kba_bar_), pack);
+    ok &= dense::product<kT, kN>(-1.0, KbaP_, alpha_, 1.0, tmpMR_, pack);
+    ok &= dense::product<kN, kT>(1.0, alpha_, tmpMR_, 1.0, Kba_bar_, pack);
     ok &= kern.cross_adjoint(Z, Za_, Kba_, Kba_bar_, grad->log_sf2, grad->log_ell, gZ, no_dm, pack);
     // G5: dF/dK_aa = -R/2 P_a (theta only: Z_a is fixed).
     tmpMM_ = -0.5 * Rd * Pa_;
@@ -300,18 +300,15 @@ bool OnlineBound<D, M, R, MaxN>::evaluate(const GpHyperparameters<D>& theta, con
 
 template <int D, int M, int R, int MaxN>
 void OnlineBound<D, M, R, MaxN>::posterior(Posterior& out) noexcept {
-  using dense::cview;
   using dense::Op;
-  using dense::view;
   const dense::PackBuffers pack = pack_.buffers();
   // S^-1 - K^-1 = L_b^-T G L_b^-1                                                         (B6)
   sandwich(G_, out.P);
   tmpMM_ = out.P.transpose();
   out.P += tmpMM_;
   out.P *= 0.5;
-  dense::trmm_left_lower(1.0, cview(Lbinv_), Op::Plain, cview(C_), view(tmpMR_), pack);
-  dense::trmm_left_lower(1.0, cview(Lbinv_), Op::Transposed, cview(tmpMR_), view(out.H),
-                         pack);  // (B7)
+  dense::triangular_product<Op::Plain>(1.0, Lbinv_, C_, tmpMR_, pack);
+  dense::triangular_product<Op::Transposed>(1.0, Lbinv_, tmpMR_, out.H, pack);  // (B7)
   out.const_term =
       static_cast<double>(R) * LD_.diagonal().array().log().sum() - 0.5 * u_.squaredNorm();  // (B8)
   alpha_and_cvar(out.alpha, out.Cvar);
@@ -322,25 +319,20 @@ void OnlineBound<D, M, R, MaxN>::posterior(Posterior& out) noexcept {
 
 template <int D, int M, int R, int MaxN>
 bool OnlineBound<D, M, R, MaxN>::alpha_and_cvar(MatMR& alpha, MatMM& Cvar) noexcept {
-  using dense::cview;
-  using dense::view;
   constexpr dense::Op kT = dense::Op::Transposed;
   const dense::PackBuffers pack = pack_.buffers();
-  bool ok = dense::trmm_left_lower(1.0, cview(LDinv_), kT, cview(u_), view(tmpMR_), pack);
-  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), kT, cview(tmpMR_), view(alpha), pack);
-  ok &= dense::trmm_left_lower(1.0, cview(LDinv_), kT, cview(LDinv_), view(Apinv_), pack);
+  bool ok = dense::triangular_product<kT>(1.0, LDinv_, u_, tmpMR_, pack);
+  ok &= dense::triangular_product<kT>(1.0, Lbinv_, tmpMR_, alpha, pack);
+  ok &= dense::triangular_product<kT>(1.0, LDinv_, LDinv_, Apinv_, pack);
   tmpMM_ = MatMM::Identity() - Apinv_;
   return ok && sandwich(tmpMM_, Cvar);
 }
 
 template <int D, int M, int R, int MaxN>
 bool OnlineBound<D, M, R, MaxN>::sandwich(const MatMM& T, MatMM& out) noexcept {
-  using dense::cview;
-  using dense::view;
   const dense::PackBuffers pack = pack_.buffers();
-  bool ok = dense::trmm_right_lower(1.0, cview(T), cview(Lbinv_), view(tmpMM2_), pack);
-  ok &= dense::trmm_left_lower(1.0, cview(Lbinv_), dense::Op::Transposed, cview(tmpMM2_), view(out),
-                               pack);
+  bool ok = dense::triangular_product_right(1.0, T, Lbinv_, tmpMM2_, pack);
+  ok &= dense::triangular_product<dense::Op::Transposed>(1.0, Lbinv_, tmpMM2_, out, pack);
   return ok;
 }
 
