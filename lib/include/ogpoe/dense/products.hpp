@@ -5,8 +5,9 @@
 // kernels alone the bound ran 13-17 % more instructions at the 1-D toy's M = 10 and 11 % more at
 // D = 2, M = 20 than the fixed-size expressions before them); at large sizes the expressions
 // cost about a second of compile time each per shape and gain nothing (docs/CONTRIBUTING.md,
-// "Build time"). Small: every extent <= kInlineExtent, which takes in the low-dimensional shapes
-// (M <= 20) and leaves the robot shapes (CTR M = 25, SARCOS M = 50) to the kernels. The
+// "Build time"). Small: every extent known at compile time <= kInlineExtent (a batch extent may be
+// run-time), which takes in the low-dimensional shapes (D, M <= 20) and leaves the robot shapes
+// (CTR M = 25, SARCOS M = 50) to the kernels. The
 // operations are the kernels' (same preconditions, same results up to rounding).
 #pragma once
 
@@ -20,11 +21,18 @@ namespace ogpoe::dense {
 
 inline constexpr int kInlineExtent = 20;
 
+/// An operand the expressions may take: each extent known and <= kInlineExtent, or run-time with
+/// a compile-time maximum (a batch block: Eigen then needs no heap either).
 template <class T>
 constexpr bool inline_sized() noexcept {
   using U = std::decay_t<T>;
-  return U::RowsAtCompileTime != Eigen::Dynamic && U::ColsAtCompileTime != Eigen::Dynamic &&
-         U::RowsAtCompileTime <= kInlineExtent && U::ColsAtCompileTime <= kInlineExtent;
+  constexpr bool rows = U::RowsAtCompileTime != Eigen::Dynamic
+                            ? U::RowsAtCompileTime <= kInlineExtent
+                            : U::MaxRowsAtCompileTime != Eigen::Dynamic;
+  constexpr bool cols = U::ColsAtCompileTime != Eigen::Dynamic
+                            ? U::ColsAtCompileTime <= kInlineExtent
+                            : U::MaxColsAtCompileTime != Eigen::Dynamic;
+  return rows && cols;
 }
 
 /// C = alpha op_a(A) op_b(B) + beta C, beta 0 or 1 (level3.hpp gemm).
@@ -33,15 +41,24 @@ bool product(double alpha, const A& a, const B& b, double beta, C&& c,
              const PackBuffers& pack) noexcept {
   if constexpr (inline_sized<A>() && inline_sized<B>() && inline_sized<C>()) {
     if (!(beta == 0.0 || beta == 1.0)) return false;
-    if (beta == 0.0) c.setZero();
-    if constexpr (OpA == Op::Plain && OpB == Op::Plain) {
-      c.noalias() += alpha * a * b;
-    } else if constexpr (OpA == Op::Plain) {
-      c.noalias() += alpha * a * b.transpose();
-    } else if constexpr (OpB == Op::Plain) {
-      c.noalias() += alpha * a.transpose() * b;
+    const auto op_a = [&a]() -> decltype(auto) {
+      if constexpr (OpA == Op::Plain) {
+        return (a);
+      } else {
+        return a.transpose();
+      }
+    };
+    const auto op_b = [&b]() -> decltype(auto) {
+      if constexpr (OpB == Op::Plain) {
+        return (b);
+      } else {
+        return b.transpose();
+      }
+    };
+    if (beta == 0.0) {
+      c.noalias() = alpha * op_a() * op_b();
     } else {
-      c.noalias() += alpha * a.transpose() * b.transpose();
+      c.noalias() += alpha * op_a() * op_b();
     }
     return true;
   } else {
