@@ -10,9 +10,10 @@ namespace ogpoe::lbfgsb_detail {
 
 /// Caller-owned arrays for n variables and m correction pairs, column-major, none aliasing
 /// another, each starting on a 64-byte boundary. The n-vectors and the 2m-vectors are laid out at
-/// strides padded to 8 doubles, so that every one is as aligned as a fixed-size Eigen vector:
-/// Eigen's reductions split the sums by alignment, and the same alignment gives the same
-/// rounding. Their sizes, in doubles unless stated:
+/// strides padded to 8 doubles, so that each starts as aligned as a fixed-size Eigen vector did
+/// (no scalar peel before the vectorised loops). The sums still differ from the fixed-size
+/// version's in the last digits: Eigen orders fixed-size and run-time-size reductions
+/// differently (docs/lbfgsb.md). Their sizes, in doubles unless stated:
 struct Workspace {
   int n = 0;
   int m = 0;
