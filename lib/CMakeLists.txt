@@ -12,26 +12,24 @@ target_include_directories(ogpoe_lib INTERFACE
 target_link_libraries(ogpoe_lib INTERFACE Eigen3::Eigen ogpoe_dense ogpoe_lbfgsb)
 target_compile_features(ogpoe_lib INTERFACE cxx_std_17)
 
-# ogpoe_dense — the level-3 kernels (ogpoe/dense/level3.hpp), compiled once for every shape: the
-# bound's products reach Eigen's drivers through them instead of as fixed-size expressions,
-# which GCC would instantiate again per shape (docs/CONTRIBUTING.md, "Build time").
-add_library(ogpoe_dense STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/dense/level3.cpp)
-add_library(ogpoe::dense ALIAS ogpoe_dense)
-set_target_properties(ogpoe_dense PROPERTIES EXPORT_NAME dense OUTPUT_NAME ogpoe_dense)
-target_include_directories(ogpoe_dense PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ogpoe_dense PRIVATE Eigen3::Eigen)
-target_compile_features(ogpoe_dense PUBLIC cxx_std_17)
-
-# ogpoe_lbfgsb — the L-BFGS-B algorithm (ogpoe/lbfgsb/workspace.hpp) for run-time sizes, compiled
-# once: Lbfgsb<N, Memory> only holds its arrays, so a new problem size costs nothing to compile.
-add_library(ogpoe_lbfgsb STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/lbfgsb/minimize.cpp)
-add_library(ogpoe::lbfgsb ALIAS ogpoe_lbfgsb)
-set_target_properties(ogpoe_lbfgsb PROPERTIES EXPORT_NAME lbfgsb OUTPUT_NAME ogpoe_lbfgsb)
-target_include_directories(ogpoe_lbfgsb PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ogpoe_lbfgsb PRIVATE Eigen3::Eigen)
-target_compile_features(ogpoe_lbfgsb PUBLIC cxx_std_17)
+# A small archive compiled once for every shape, with run-time sizes: lib/'s code like the rest
+# (the no-heap check and -fstack-usage below), exported as ogpoe::<export>.
+function(ogpoe_compiled_once target export source)
+  add_library(${target} STATIC ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+  add_library(ogpoe::${export} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export} OUTPUT_NAME ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(${target} PRIVATE Eigen3::Eigen)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+endfunction()
+# ogpoe_dense — the level-3 kernels (ogpoe/dense/level3.hpp): the bound's products reach Eigen's
+# drivers through them instead of as fixed-size expressions, which GCC would instantiate again per
+# shape (docs/CONTRIBUTING.md, "Build time").
+ogpoe_compiled_once(ogpoe_dense dense src/dense/level3.cpp)
+# ogpoe_lbfgsb — the L-BFGS-B algorithm (ogpoe/lbfgsb/workspace.hpp) for run-time sizes:
+# Lbfgsb<N, Memory> only holds its arrays, so a new problem size costs nothing to compile.
+ogpoe_compiled_once(ogpoe_lbfgsb lbfgsb src/lbfgsb/minimize.cpp)
 
 # ogpoe::shapes — the shipped shapes compiled once (ogpoe/precompiled.hpp declares them extern).
 # Each entry is a trainer shape DxMxRxMaxBatch and, after the colon, the expert capacities K of

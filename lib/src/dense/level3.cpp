@@ -45,8 +45,9 @@ bool square(const ConstMatrixView& v) noexcept {
 }
 void set_zero(const MatrixView& c) noexcept {
   // A small contiguous output in one fill: at the 1-D toy's sizes the per-column fills cost 4 %
-  // of the bound. Larger ones stay column by column (memset of more than 2 KiB is glibc's
-  // `rep stosb`, no faster here, and callgrind counts it per byte).
+  // of the bound. Larger ones stay column by column, as before: glibc fills more than 2 KiB with
+  // `rep stosb`, which callgrind counts per byte, so one fill would move the recorded SARCOS
+  // count by 8 % (tests/wcet) without a measured change in time.
   const std::size_t count = static_cast<std::size_t>(c.rows) * static_cast<std::size_t>(c.cols);
   if (c.stride == c.rows && count <= 256) {
     std::memset(c.data, 0, sizeof(double) * count);  // all-zero bytes are +0.0 in IEEE 754

@@ -5,10 +5,10 @@
 // kernels alone the bound ran 13-17 % more instructions at the 1-D toy's M = 10 and 11 % more at
 // D = 2, M = 20 than the fixed-size expressions before them); at large sizes the expressions
 // cost about a second of compile time each per shape and gain nothing (docs/CONTRIBUTING.md,
-// "Build time"). Small: every extent known at compile time <= kInlineExtent (a batch extent may be
-// run-time), which takes in the low-dimensional shapes (D, M <= 20) and leaves the robot shapes
-// (CTR M = 25, SARCOS M = 50) to the kernels. The
-// operations are the kernels' (same preconditions, same results up to rounding).
+// "Build time"). Small: every extent known at compile time <= kInlineExtent (a batch extent may
+// be run-time), which takes in the low-dimensional shapes (D, M <= 20) and leaves the robot
+// shapes (CTR M = 25, SARCOS M = 50) to the kernels. The operations are the kernels' (same
+// preconditions, same results up to rounding).
 #pragma once
 
 #include <Eigen/Core>
