@@ -76,6 +76,8 @@ const char* kUsage =
     "            novV (novelty splits: latent variance > V x prior at the nearest expert)\n"
     "            nnewN (batches of N after the first, 1-200; default 100)\n"
     "            greedyz (L-BFGS-B moves theta only; Z from the greedy selection)\n"
+    "            global / noglobal (the global expert on / off; on in default, needs res)\n"
+    "            gateP (the global expert's gate exponent; default 0.25)\n"
     "  --near N1,N2  also score gPoE/rBCM over the N nearest experts   --theta  print theta\n";
 
 bool parse(int argc, char** argv, Args& a) {
@@ -342,6 +344,10 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.reservoir_deferred = true;
     } else if (t == "retrain") {
       o.reservoir_retrain = true;
+    } else if (t == "global" || t == "noglobal") {
+      o.global_expert = t == "global";
+    } else if (t.rfind("gate", 0) == 0) {
+      o.global_gate = num(t, 4);
     } else if (t.rfind("resrows", 0) == 0) {
       o.reservoir_rows = static_cast<int>(num(t, 7));
       if (o.reservoir_rows < 2 || o.reservoir_rows > 400) return false;

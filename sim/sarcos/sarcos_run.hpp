@@ -82,6 +82,8 @@ struct StreamOptions {
   int reservoir_rows = 100;          ///< OgpoeConfig::reservoir_rows
   bool reservoir_deferred = false;   ///< OgpoeConfig::reservoir_fit_deferred
   bool reservoir_retrain = false;    ///< OgpoeConfig::reservoir_retrain
+  bool global_expert = false;        ///< OgpoeConfig::global_expert
+  double global_gate = 0.25;         ///< OgpoeConfig::global_gate
   double novelty = 0.0;              ///< OgpoeConfig::novelty_variance
   bool optimize_inducing = true;     ///< ExpertFitOptions::optimize_inducing
 };
@@ -117,12 +119,13 @@ inline StreamOptions reservoir_options(double lambda = 1.5) {
 /// with the experts retrained while the reservoir holds the whole stream and the warm-up
 /// min(50 D, 1000) samples, which is 1,000 at the 21 inputs here, so on these streams it learns
 /// exactly as `reservoir` does (the reservoir holds 400 rows, fewer than the 1,000 samples of the
-/// first fit, so no retraining happens).
+/// first fit, so no retraining happens), plus the global expert (docs/model.md).
 inline StreamOptions default_options() {
   StreamOptions o = reservoir_options(1.5);
   o.name = "default";
   o.reservoir_retrain = true;
   o.shared_hyper_after = ogpoe::OgpoeConfig<kInputs, 1>::kDefaultWarmUp;
+  o.global_expert = true;
   return o;
 }
 
@@ -280,6 +283,8 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.reservoir_rows = o.reservoir_rows;
   cfg.reservoir_fit_deferred = o.reservoir_deferred;
   cfg.reservoir_retrain = o.reservoir_retrain;
+  cfg.global_expert = o.global_expert && o.reservoir;
+  cfg.global_gate = o.global_gate;
   cfg.novelty_variance = o.novelty;
   cfg.fit.optimize_inducing = o.optimize_inducing;
   if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;

@@ -49,13 +49,15 @@ const char* stream_usage() {
          "                    [--hyper-from-reservoir] [--reservoir-rows N] [--novelty V]\n"
          "                    [--defer-fit] [--retrain]\n"
          "                    [--config default|paper|robust|reservoir]\n"
-         "                    [--forgetting G] [--greedy-z] [--prior-std S]\n"
+         "                    [--forgetting G] [--greedy-z] [--prior-std S] [--global on|off]\n"
+         "                    [--global-gate P]\n"
          "  --config default (without --config): lambda 1.5 (standardised units), theta shared\n"
          "  after min(50 D, 1000) samples (--shared-after), fitted on a 400-row reservoir\n"
          "  (--hyper-from-reservoir --reservoir-rows 400) at that count and each doubling,\n"
          "  outside the update (--defer-fit), experts retrained while the reservoir holds the\n"
          "  stream (--retrain), no L-BFGS-B (--max-iter 0), fusion over the 3 nearest experts\n"
-         "  (--fusion-nearest 3), capacity policy grow, novelty splits at 0.1 (--novelty);\n"
+         "  (--fusion-nearest 3), capacity policy grow, novelty splits at 0.1 (--novelty),\n"
+         "  a global expert fused with them (--global on; off in the other configurations);\n"
          "  each unless given (docs/stream.md). robust: lambda 1.5, --shared-after 1000,\n"
          "  --fusion-nearest 3, grow, --novelty 0.1 (theta learnt by L-BFGS-B until shared);\n"
          "  reservoir: robust with --hyper-from-reservoir --reservoir-rows 400 --defer-fit\n"
@@ -165,6 +167,21 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
         error = "--config takes default, paper, robust or reservoir; got '" + a.config + "'";
         return false;
       }
+    } else if (k == "--global") {
+      if (!value(v)) return false;
+      const std::string g = v;
+      if (g != "on" && g != "off") {
+        error = "--global takes on or off; got '" + g + "'";
+        return false;
+      }
+      a.global = g == "on" ? 1 : 0;
+    } else if (k == "--global-gate") {
+      if (!value(v)) return false;
+      if (!parse_double(v, a.global_gate) || !(a.global_gate >= 0.0) ||
+          !std::isfinite(a.global_gate)) {
+        error = "--global-gate must be a number >= 0";
+        return false;
+      }
     } else if (k == "--greedy-z") {
       a.greedy_z = true;
     } else if (k == "--prior-std") {
@@ -270,6 +287,11 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
     if (a.max_iter < 0) a.max_iter = 0;
   }
   if (a.reservoir_rows == 0) a.reservoir_rows = 100;
+  if (a.global < 0) a.global = is_default ? 1 : 0;
+  if (a.global == 1 && !a.hyper_from_reservoir) {
+    error = "--global on needs the reservoir fit (--hyper-from-reservoir, or --config default)";
+    return false;
+  }
   if (a.dim < 1 || a.M < 1 || a.batch < 1 || !(a.lambda > 0.0)) {
     error = "--dim, --M, --batch (positive integers) and --lambda (positive) are required";
     return false;

@@ -93,6 +93,8 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   cfg.reservoir_fit_deferred = a.defer_fit;
   cfg.reservoir_retrain = a.retrain;
   cfg.fit.log_prior_std = a.prior_std;
+  cfg.global_expert = a.global == 1;
+  cfg.global_gate = a.global_gate;
   std::unique_ptr<typename Model::HyperFit> hyper_fit;  // the reservoir fit's workspace
   if (a.hyper_from_reservoir) {
     hyper_fit = std::make_unique<typename Model::HyperFit>();
@@ -242,13 +244,13 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
       "{\"rmse\":%s,\"nmse\":%s,\"mae\":%s,\"nlpd\":%.8g,\"experts\":%d,\"samples\":%ld,"
       "\"rejected\":%ld,\"capacity_hits\":%ld,\"train_seconds\":%.6g,\"update_ms\":%s,"
       "\"predict_us\":%s,\"free_energy\":%s%s%s,\"seed\":%ld,\"hyper_first\":%s,"
-      "\"hyper_last\":%s,\"expert_free_energy\":%s,\"expert_hyper\":%s}\n",
+      "\"hyper_last\":%s,\"expert_free_energy\":%s,\"expert_hyper\":%s,\"global_inducing\":%d}\n",
       json_array(rmse).c_str(), json_array(nmse).c_str(), json_array(mae).c_str(),
       nlpd / (static_cast<double>(nt) * R), model->experts(), model->samples(), rejected,
       model->capacity_hits(), train_seconds, json_summary(summarize(update_ms)).c_str(),
       json_summary(summarize(predict_us)).c_str(), json_array(free_energy).c_str(),
       a.prequential ? ",\"prequential_rmse\":" : "", a.prequential ? json_array(preq).c_str() : "",
       a.seed, json_array(hyper_first).c_str(), json_array(first_hyper()).c_str(),
-      json_array(expert_fe).c_str(), all_hyper.c_str());
+      json_array(expert_fe).c_str(), all_hyper.c_str(), model->global_expert().count);
   return 0;
 }

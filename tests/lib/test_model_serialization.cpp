@@ -1,12 +1,12 @@
 // The model's portable serialisation (lib/include/ogpoe/model/wire.hpp, docs/model.md
 // "Serialisation"): explicit little-endian fields, no padding, validated enums and flags.
-//  - a blob written on x86-64 (tests/lib/fixtures/toy_model_v7.bin) loads on every target and
+//  - a blob written on x86-64 (tests/lib/fixtures/toy_model_v8.bin) loads on every target and
 //    re-serialises to the same bytes: the aarch64 CI stage runs this under qemu-aarch64;
 //  - the layout is the documented one (field offsets, little-endian);
 //  - invalid content behind a valid CRC (an enum out of range, a flag of 2, a NaN, a count above
 //    K) is rejected and leaves the model unchanged.
 // Regenerate the fixture (only when the format version changes) with
-//   OGPOE_WRITE_GOLDEN=tests/lib/fixtures/toy_model_v7.bin ./ogpoe_lib_test_model_serialization
+//   OGPOE_WRITE_GOLDEN=tests/lib/fixtures/toy_model_v8.bin ./ogpoe_lib_test_model_serialization
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,7 +28,7 @@ namespace {
 using ogpoe::Status;
 using ToyModel = ogpoe::OgpoeModel<1, 10, 1, 32, 200>;
 
-constexpr const char* kGolden = OGPOE_SOURCE_DIR "/tests/lib/fixtures/toy_model_v7.bin";
+constexpr const char* kGolden = OGPOE_SOURCE_DIR "/tests/lib/fixtures/toy_model_v8.bin";
 // Where the golden model is queried (x = -0.3 and 0 lie in the toy's gap [-0.5, 0]).
 constexpr double kQueries[] = {-4.5, -2.0, -0.3, 0.0, 0.7, 1.9, 3.3, 4.8};
 
@@ -99,7 +99,7 @@ TEST(ModelSerialization, LayoutIsExplicitLittleEndian) {
   const auto b = serialize(model);
   ASSERT_GT(b.size(), 64u);
   EXPECT_EQ(u32_at(b, 0), ToyModel::kMagic);
-  EXPECT_EQ(u32_at(b, 4), 7u);  // format version
+  EXPECT_EQ(u32_at(b, 4), 8u);  // format version
   EXPECT_EQ(u32_at(b, 8), 1u);  // D
   EXPECT_EQ(u32_at(b, 12), 10u);
   EXPECT_EQ(u32_at(b, 16), 1u);
@@ -135,9 +135,9 @@ TEST(ModelSerialization, GoldenBlobFromX86LoadsBitIdentically) {
   EXPECT_EQ(serialize(model), golden);
   EXPECT_EQ(model.config().fusion_nearest, 2);
   // The golden model's predictions on x86-64 (printed when it was written).
-  const double expected[] = {0.038677089374670071,  -0.092220404914495943,  0.36069896332680906,
-                             0.18751025774919888,   -0.097895078619728265,  0.030015365085781773,
-                             -0.056187383245045769, -6.0891493321573225e-05};
+  const double expected[] = {0.038677089374196554,  -0.092220404916649235,  0.36069946503506434,
+                             0.18751113336405481,   -0.097895196213142063,  0.030013356465270303,
+                             -0.056188343537692746, -6.0888669618185062e-05};
   static_assert(sizeof expected == sizeof kQueries, "one expected value per query");
   for (std::size_t i = 0; i < std::size(kQueries); ++i) {
     const double got = model.predict(&kQueries[i]).mean(0);

@@ -233,7 +233,7 @@ TEST(StreamCli, TheDefaultConfigurationNeedsNoModelFlags) {
   r = run(base +
           " --config paper --lambda 1.5 --shared-after 50 --hyper-from-reservoir "
           "--reservoir-rows 400 --defer-fit --retrain --max-iter 0 --fusion-nearest 3 "
-          "--capacity-policy grow --novelty 0.1");
+          "--capacity-policy grow --novelty 0.1 --global on");
   ASSERT_EQ(r.status, 0) << r.err_tail;
   EXPECT_EQ(json_number(last_line(r.out), "rmse"), json_number(def, "rmse"));
 }

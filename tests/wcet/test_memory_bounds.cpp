@@ -28,6 +28,16 @@ constexpr std::size_t expert_doubles(int D, int M, int R) {
 constexpr std::size_t predictor_doubles(int D, int M, int R) {
   return static_cast<std::size_t>(4 + D + D * M + M + M * R + M * M);
 }
+// The global expert's predictor (sparse_gp/global_expert.hpp): log sf2, log sn2, sf2, sn2, log l
+// and 1/l (2D), Z_scaled (GD), |z|^2 (G), alpha (GR), C packed (G (G + 1) / 2); and its count.
+constexpr std::size_t global_doubles(int D, int G, int R) {
+  return static_cast<std::size_t>(4 + 2 * D + G * D + G + G * R + G * (G + 1) / 2);
+}
+template <class Model>
+constexpr std::size_t global_bytes() {
+  return kDouble * global_doubles(Model::kInputDim, Model::kGlobalInducing, Model::kOutputDim) +
+         sizeof(double);  // the count, padded
+}
 // The bound's workspace: X (DN), Y (NR), Z_a (DM), P_a (M^2), H_a (MR), 18 M x M, 3 M x N,
 // 4 M x R, the residual (NR), const_a.
 constexpr int max2(int a, int b) {
@@ -66,11 +76,13 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
   expect_between<SarcosLbfgsb>(
       "Lbfgsb<1073>", kDouble * (2 * n * m + 12 * n + 10 * m * m + 12 * m) + sizeof(int) * 7 * n,
       kDouble * 7 * 17 + 64 * 8);
-  // The snapshot: K predictors, the cluster means (DK) and the input scaling (2D).
-  expect_between<SarcosModel::Snapshot>(
-      "Snapshot<21,50,1,K=16>",
-      K * sizeof(ogpoe::GpPredictor<D, M, R>) + kDouble * static_cast<std::size_t>(D * K + 2 * D),
-      128);
+  // The snapshot: K predictors, the cluster means (DK), the input scaling (2D), the global
+  // expert and its gate.
+  expect_between<SarcosModel::Snapshot>("Snapshot<21,50,1,K=16>",
+                                        K * sizeof(ogpoe::GpPredictor<D, M, R>) +
+                                            kDouble * static_cast<std::size_t>(D * K + 2 * D) +
+                                            global_bytes<SarcosModel>() + kDouble,
+                                        128);
   // The model: K experts + K predictors + one trainer + batch buffers (2 D N + 2 R N) + means,
   // and the reservoir of the shared theta (issue 14): its rows ((D + R) n_r) and their cluster
   // when the experts are retrained from it (n_r ints); its exact fit's workspace is the caller's
@@ -79,23 +91,29 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
   const std::size_t model_payload =
       K * (sizeof(SarcosExpert) + sizeof(ogpoe::GpPredictor<D, M, R>)) + sizeof(SarcosTrainer) +
       kDouble * static_cast<std::size_t>(2 * D * N + 2 * R * N + D * K + D * M + K + (D + R) * nr) +
-      sizeof(int) * static_cast<std::size_t>(nr);
+      sizeof(int) * static_cast<std::size_t>(nr) + global_bytes<SarcosModel>();
   expect_between<SarcosModel>("OgpoeModel<21,50,1,16,200>", model_payload, 4096);
   // The reservoir fit's workspace (the caller's): the exact fit's K_f and L (n_r^2 each), alpha
   // (R n_r), one column of L^-1 and 1/l^2; the job's copy of the reservoir ((D + R) n_r); its own
-  // solver of the trainer's size with x and the bounds; three thetas and the bounds (< 1 KiB).
+  // solver of the trainer's size with x and the bounds; three thetas and the bounds (< 1 KiB);
+  // the global expert it builds, and the builder's scratch: Z (DG), L_uu, L_B and W (3 G^2),
+  // r (GR), v (G), the selection's factor (G n_r), residuals (n_r) and flags (n_r bytes).
+  constexpr int G = SarcosModel::kGlobalInducing;
   expect_between<SarcosModel::HyperFit>(
-      "ReservoirFit<21,1,400,1073>",
-      sizeof(SarcosLbfgsb) + kDouble * static_cast<std::size_t>(2 * nr * nr + R * nr + nr + D +
-                                                                (D + R) * nr + 3 * kSarcosVars),
-      1024);
+      "ReservoirFit<21,1,400,1073,256>",
+      sizeof(SarcosLbfgsb) +
+          kDouble * static_cast<std::size_t>(2 * nr * nr + R * nr + nr + D + (D + R) * nr +
+                                             3 * kSarcosVars + D * G + 3 * G * G + G * R + G +
+                                             G * nr + nr) +
+          static_cast<std::size_t>(nr) + global_bytes<SarcosModel>(),
+      2048);
   const std::size_t ctr_payload =
       K * (sizeof(ogpoe::SparseGpExpert<kCtrD, kCtrM, kCtrR>) +
            sizeof(ogpoe::GpPredictor<kCtrD, kCtrM, kCtrR>)) +
       sizeof(ogpoe::ExpertTrainer<kCtrD, kCtrM, kCtrR, N>) +
       kDouble * static_cast<std::size_t>(2 * kCtrD * N + 2 * kCtrR * N + kCtrD * K + kCtrD * kCtrM +
                                          K + (kCtrD + kCtrR) * nr) +
-      sizeof(int) * static_cast<std::size_t>(nr);
+      sizeof(int) * static_cast<std::size_t>(nr) + global_bytes<CtrModel>();
   expect_between<CtrModel>("OgpoeModel<6,25,3,16,200>", ctr_payload, 4096);
   // The trainer is the bound, the optimiser and the inducing selection over M + N candidates;
   // absolute caps keep the documented totals honest (docs/wcet.md).
@@ -108,7 +126,8 @@ TEST(MemoryBounds, CapacityTypesMatchTheirFormulas) {
                                          2 * D * M + 2 * M * M + 2 * M * R);
   EXPECT_LE(sizeof(SarcosTrainer),
             sizeof(SarcosBound) + sizeof(SarcosLbfgsb) + trainer_extra + 4096);
-  EXPECT_LE(sizeof(SarcosModel), 3u * 1024 * 1024) << "SARCOS model over its 3 MiB budget";
+  // 3 MiB until 2026-12-24; the global expert (G = 256: 311 KB) raised it (docs/wcet.md).
+  EXPECT_LE(sizeof(SarcosModel), 3.25 * 1024 * 1024) << "SARCOS model over its 3.25 MiB budget";
   EXPECT_LE(sizeof(CtrModel), 1u * 1024 * 1024) << "CTR model over its 1 MiB budget";
 }
 

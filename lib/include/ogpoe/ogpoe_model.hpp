@@ -20,6 +20,7 @@
 #include "ogpoe/model/wire.hpp"
 #include "ogpoe/sparse_gp/expert.hpp"
 #include "ogpoe/sparse_gp/expert_trainer.hpp"
+#include "ogpoe/sparse_gp/global_expert.hpp"
 #include "ogpoe/sparse_gp/predictor.hpp"
 #include "ogpoe/sparse_gp/reservoir_fit.hpp"
 #include "ogpoe/status.hpp"
@@ -59,6 +60,7 @@ struct OgpoeConfig {
     c.reservoir_fit_deferred = false;
     c.reservoir_retrain = false;
     c.novelty_variance = 0.0;
+    c.global_expert = false;
     return c;
   }
   /// The default's warm-up: 50 samples per input dimension, at most 1,000 (W of the first fit).
@@ -139,6 +141,16 @@ struct OgpoeConfig {
   /// expert with M inducing points for a region it cannot represent. Novelty splits use at most
   /// half the capacity. 0: the radius alone (the paper).
   double novelty_variance = 0.1;
+  /// With shared_hyper_from_reservoir: a global expert (sparse_gp/global_expert.hpp, docs/model.md
+  /// "The global expert") over the whole input space, with its own theta from the same reservoir
+  /// fit (without the 2 lambda lengthscale cap), fused with the nearest experts by the same rule.
+  /// Active from the first reservoir fit on.
+  bool global_expert = true;
+  /// The global expert's weight in the fusion is multiplied by (min_i V_i / s_i)^global_gate over
+  /// the local experts asked (docs/model.md eq. F1): it defers to a local expert that knows its
+  /// region and takes over where none does. 0: no gate (plain gPoE member). The default 0.25 is
+  /// the smallest gate measured that loses nothing anywhere: docs/results/robots.md.
+  double global_gate = 0.25;
 };
 
 /// The opening radius under CapacityPolicy::GrowRadius with `count` of `limit` clusters in use:
@@ -186,8 +198,12 @@ class OgpoeModel {
   /// The reservoir fit's workspace and job (sparse_gp/reservoir_fit.hpp): two kReservoir^2 arrays
   /// of doubles (2.6 MB at 400 rows) and a solver of the expert trainer's size, so it is not part
   /// of every model but owned by the caller (attach_hyper_fit).
-  using HyperFit = ReservoirFit<D, R, kReservoir, ExpertTrainer<D, M, R, MaxBatch>::kVars>;
+  /// The global expert's inducing capacity (model/defaults.hpp).
+  static constexpr int kGlobalInducing = default_global_inducing(D, kReservoir);
+  using HyperFit =
+      ReservoirFit<D, R, kReservoir, ExpertTrainer<D, M, R, MaxBatch>::kVars, kGlobalInducing>;
   using Prediction = FusedPrediction<R>;
+  using GlobalCache = GlobalPredictor<D, kGlobalInducing, R>;
 
   /// Everything a real-time reader needs to predict: trivially copyable (plain arrays), fixed
   /// size, so the runtime can hand it between threads as bytes.
@@ -202,10 +218,12 @@ class OgpoeModel {
     MeanFunction<D, R> mean_function;
     double means[static_cast<std::size_t>(D * K)];
     GpPredictor<D, M, R> experts[static_cast<std::size_t>(K)];
+    GlobalCache global;  ///< count 0: none
+    double global_gate;
 
     Prediction predict_fused(const double* x, FusionRule rule) const noexcept {
-      return fused_predict(experts, means, count, rule, fusion_nearest, lambda, offset, inv_scale,
-                           mean_function, x);
+      return fused_predict(experts, means, count, &global, global_gate, rule, fusion_nearest,
+                           lambda, offset, inv_scale, mean_function, x);
     }
     /// The runtime's Learner interface: R means and R predictive variances (latent + noise).
     bool predict(const double* x, double* mean, double* variance) const noexcept {
@@ -281,6 +299,14 @@ class OgpoeModel {
     add_mean(x, p.mean);
     return p;
   }
+  /// The global expert (OgpoeConfig::global_expert): inactive until the first reservoir fit.
+  const GlobalCache& global_expert() const noexcept { return global_; }
+  /// Its prediction at x (data units), the prior while it is inactive.
+  GpPrediction<R> predict_global(const double* x) const noexcept {
+    GpPrediction<R> p = global_.predict(scale_input(x));
+    add_mean(x, p.mean);
+    return p;
+  }
 
   void export_snapshot(Snapshot& s) const noexcept;
 
@@ -305,9 +331,9 @@ class OgpoeModel {
   /// wire format (model/wire.hpp: explicit fields, no padding, validated enums and flags, 64-bit
   /// counters, only the used cluster means); 5: issue 14's options (lambda_lengthscales,
   /// capacity_policy, the reservoir and its state, novelty_variance, optimize_inducing);
-  /// 6: reservoir_rows, and the reservoir's configured rows only; 7: reservoir_retrain. Older blobs
-  /// are rejected as CorruptData.
-  static constexpr std::uint32_t kVersion = 7;
+  /// 6: reservoir_rows, and the reservoir's configured rows only; 7: reservoir_retrain; 8: the
+  /// global expert (its flag and state). Older blobs are rejected as CorruptData.
+  static constexpr std::uint32_t kVersion = 8;
 
   std::size_t serialized_size() const noexcept;
   /// Writes the model into buffer; returns the bytes written, 0 when capacity is too small.
@@ -370,9 +396,10 @@ class OgpoeModel {
   }
 
   static Prediction fused_predict(const GpPredictor<D, M, R>* predictors, const double* means,
-                                  int count, FusionRule rule, int nearest, double lambda,
-                                  const double* offset, const double* inv_scale,
-                                  const MeanFunction<D, R>& mean_fn, const double* x) noexcept;
+                                  int count, const GlobalCache* global, double global_gate,
+                                  FusionRule rule, int nearest, double lambda, const double* offset,
+                                  const double* inv_scale, const MeanFunction<D, R>& mean_fn,
+                                  const double* x) noexcept;
 
   Status apply(const Config& c) noexcept;
   void scale_batch(const double* X, const double* Y, int n) noexcept;
@@ -405,6 +432,7 @@ class OgpoeModel {
   DpMeans<D, K> dp_;
   Expert experts_[static_cast<std::size_t>(K)];
   GpPredictor<D, M, R> predictors_[static_cast<std::size_t>(K)];
+  GlobalCache global_;
   ExpertTrainer<D, M, R, MaxBatch> trainer_;
   Eigen::Matrix<double, D, MaxBatch> Xs_, Xb_;
   Eigen::Matrix<double, R, MaxBatch> Ys_, Yb_;
@@ -467,9 +495,9 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::add_batch(const double* X, const double
 template <int D, int M, int R, int K, int MaxBatch>
 typename OgpoeModel<D, M, R, K, MaxBatch>::Prediction OgpoeModel<D, M, R, K, MaxBatch>::predict(
     const double* x, FusionRule rule) const noexcept {
-  return fused_predict(predictors_, dp_.means().data(), dp_.count(), rule, cfg_.fusion_nearest,
-                       cfg_.lambda, cfg_.input_offset.data(), inv_scale_.data(), cfg_.mean_function,
-                       x);
+  return fused_predict(predictors_, dp_.means().data(), dp_.count(), &global_, cfg_.global_gate,
+                       rule, cfg_.fusion_nearest, cfg_.lambda, cfg_.input_offset.data(),
+                       inv_scale_.data(), cfg_.mean_function, x);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -485,19 +513,22 @@ void OgpoeModel<D, M, R, K, MaxBatch>::export_snapshot(Snapshot& s) const noexce
       cfg_.snapshot_mean_function.active() ? cfg_.snapshot_mean_function : cfg_.mean_function;
   Eigen::Map<Eigen::Matrix<double, D, K>>{s.means} = dp_.means();
   for (int k = 0; k < dp_.count(); ++k) s.experts[k] = predictors_[k];
+  s.global = global_;
+  s.global_gate = cfg_.global_gate;
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
 typename OgpoeModel<D, M, R, K, MaxBatch>::Prediction
 OgpoeModel<D, M, R, K, MaxBatch>::fused_predict(
-    const GpPredictor<D, M, R>* predictors, const double* means_data, int count, FusionRule rule,
-    int nearest, double lambda, const double* offset_data, const double* inv_scale_data,
-    const MeanFunction<D, R>& mean_fn, const double* x) noexcept {
+    const GpPredictor<D, M, R>* predictors, const double* means_data, int count,
+    const GlobalCache* global, double global_gate, FusionRule rule, int nearest, double lambda,
+    const double* offset_data, const double* inv_scale_data, const MeanFunction<D, R>& mean_fn,
+    const double* x) noexcept {
   const Eigen::Map<const Eigen::Matrix<double, D, K>> means(means_data);
   const Eigen::Map<const Input> offset(offset_data);
   const Eigen::Map<const Input> inv_scale(inv_scale_data);
   const Input xs = (Eigen::Map<const Input>(x) - offset).cwiseProduct(inv_scale);
-  ExpertOpinion<R> ops[static_cast<std::size_t>(K)];
+  ExpertOpinion<R> ops[static_cast<std::size_t>(K) + 1];  // + the global expert
   // Which experts are asked: all, or the `nearest` ones by distance to their cluster mean (an
   // insertion sort into the first n slots: O(K n), and only n experts pay the O(M^2) predict).
   // ops[i].squared_distance doubles as the sort key (keeps the real-time stack frame small).
@@ -526,6 +557,23 @@ OgpoeModel<D, M, R, K, MaxBatch>::fused_predict(
     ops[i].latent_variance = p.latent_variance;
     ops[i].prior_variance = p.prior_variance;
     ops[i].noise_variance = p.noise_variance;
+  }
+  if (global != nullptr && global->active() && used > 0) {
+    // The global expert joins the weighted rules (gPoE, PoE, BCM, rBCM); NLE and MoE are rules
+    // over the clusters and leave it out.
+    const GpPrediction<R> p = global->predict(xs);
+    ExpertOpinion<R>& o = ops[used];
+    o.mean = p.mean;
+    o.latent_variance = p.latent_variance;
+    o.prior_variance = p.prior_variance;
+    o.noise_variance = p.noise_variance;
+    o.squared_distance = std::numeric_limits<double>::infinity();
+    // Gate (eq. F1): the global expert's weight times (min_i V_i / s_i)^gate over the local
+    // experts asked, so it speaks where the local ones do not know and defers where they do.
+    double r = 1.0;
+    for (int i = 0; i < used; ++i) r = std::fmin(r, ops[i].latent_variance / ops[i].prior_variance);
+    o.weight = global_gate > 0.0 ? std::pow(r, global_gate) : 1.0;
+    if (rule != FusionRule::NLE && rule != FusionRule::MoE) ++used;
   }
   Prediction out = fuse(ops, used, rule, lambda);
   if (mean_fn.active()) {
@@ -742,6 +790,17 @@ void OgpoeModel<D, M, R, K, MaxBatch>::request_hyper_fit(BatchReport* rep) noexc
   if (job.set_up(Xr_.data(), Yr_.data(), n, cold, shared_hyper_, bounds,
                  cfg_.reservoir_fit_evaluations) != Status::Ok)
     return;
+  // The global expert's theta: the configured bounds without the 2 lambda cap (it models the
+  // whole map, whose lengthscales on a smooth robot far exceed a cluster's radius).
+  if (cfg_.global_expert) {
+    GpHyperparameters<D> warm = cold;
+    if (global_.active()) {
+      warm.kernel.log_sf2 = global_.log_sf2;
+      for (int d = 0; d < D; ++d) warm.kernel.log_ell(d) = global_.log_ell[d];
+      warm.log_sn2 = global_.log_sn2;
+    }
+    job.want_global(warm, cfg_.fit);
+  }
   counters_.fit_outstanding = 1;
   if (cfg_.reservoir_fit_deferred) {
     if (rep != nullptr) rep->hyper_fit_requested = true;
@@ -763,6 +822,13 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::adopt_hyper_fit() noexcept {
   shared_hyper_ = hyper_fit_->result();
   metric_ = inverse_squared_lengthscales(shared_hyper_);
   if (cfg_.reservoir_retrain && reservoir_complete()) retrain_from_reservoir();
+  // The global expert the job built on the reservoir; a failure keeps the previous one.
+  if (cfg_.global_expert && hyper_fit_->global_wanted()) {
+    if (hyper_fit_->global_status() == Status::Ok)
+      global_ = hyper_fit_->global();
+    else
+      ++counters_.failed_updates;  // the shared theta is adopted either way
+  }
   return Status::Ok;
 }
 

@@ -12,4 +12,12 @@ constexpr std::int64_t default_warm_up(int dims) noexcept {
   return 50 * static_cast<std::int64_t>(dims) < 1000 ? 50 * static_cast<std::int64_t>(dims) : 1000;
 }
 
+/// The global expert's inducing capacity G for D input dimensions and a reservoir of `rows` rows
+/// (OgpoeModel::kGlobalInducing): 32 per input dimension, at most 256 and at most the rows it is
+/// selected from. Memory and predict cost grow as G^2 (docs/model.md, "The global expert").
+constexpr int default_global_inducing(int dims, int rows) noexcept {
+  const int g = 32 * dims < 256 ? 32 * dims : 256;
+  return g < rows ? g : rows;
+}
+
 }  // namespace ogpoe

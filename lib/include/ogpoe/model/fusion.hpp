@@ -55,6 +55,9 @@ struct ExpertOpinion {
   double prior_variance;
   double noise_variance;
   double squared_distance;  ///< to the expert's cluster mean (scaled input space)
+  /// Multiplies the expert's weight in the product rules (beta_i for gPoE and rBCM, 1 for PoE
+  /// and BCM): the model gates the global expert with it (docs/model.md eq. F1).
+  double weight = 1.0;
 };
 
 /// Fuses `count` opinions with `rule`. `lambda` is the DP-means radius (for MoE gates).
@@ -99,9 +102,10 @@ FusedPrediction<R> fuse(const ExpertOpinion<R>* ops, int count, FusionRule rule,
   Eigen::Matrix<double, R, 1> u_weighted = Eigen::Matrix<double, R, 1>::Zero();
   for (int i = 0; i < count; ++i) {
     const ExpertOpinion<R>& o = ops[i];
-    const double b = entropy_weights
-                         ? std::fmax(0.5 * std::log(o.prior_variance / o.latent_variance), 0.0)
-                         : 1.0;
+    const double b =
+        o.weight * (entropy_weights
+                        ? std::fmax(0.5 * std::log(o.prior_variance / o.latent_variance), 0.0)
+                        : 1.0);
     const double p = 1.0 / o.latent_variance;
     const double inv_prior = 1.0 / o.prior_variance;
     const double q = bcm ? p - inv_prior : p;  // this expert's precision contribution

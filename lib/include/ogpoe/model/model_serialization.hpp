@@ -30,6 +30,15 @@ struct OgpoeModel<D, M, R, K, MaxBatch>::WriteVisitor {
   void mat(Mat& m) noexcept {
     for (Eigen::Index i = 0; i < m.size(); ++i) w.f64(m.data()[i]);
   }
+  /// A count in [0, max] that sizes the fields after it (last_count).
+  void bounded_i32(int& v, int) noexcept {
+    w.i32(v);
+    last_count = v;
+  }
+  void span(double* data, int n) noexcept {
+    for (int i = 0; i < n; ++i) w.f64(data[i]);
+  }
+  int last_count = 0;
 };
 
 /// Reads and validates; stores only when `store` (the dry run of deserialize() reads into
@@ -67,6 +76,21 @@ struct OgpoeModel<D, M, R, K, MaxBatch>::LoadVisitor {
       if (store) m.data()[i] = x;
     }
   }
+  /// A count in [0, max] that sizes the fields after it: remembered also in the dry run, which
+  /// stores nothing (last_count).
+  void bounded_i32(int& v, int max) noexcept {
+    const std::int32_t x = r.i32();
+    last_count = x < 0 || x > max ? 0 : x;
+    if (x < 0 || x > max) r.fail();
+    if (store) v = last_count;
+  }
+  void span(double* data, int n) noexcept {
+    for (int i = 0; i < n; ++i) {
+      const double x = r.f64(true);
+      if (store) data[i] = x;
+    }
+  }
+  int last_count = 0;
 };
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -143,6 +167,8 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
   v.flag(cfg.reservoir_fit_deferred);
   v.i64(counters.fit_outstanding);
   v.flag(cfg.reservoir_retrain);
+  v.flag(cfg.global_expert);
+  v.f64(cfg.global_gate);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -176,6 +202,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_clusters(V& v, int count,
   auto yr = Yr_.leftCols(reservoir_rows);
   v.mat(xr);
   v.mat(yr);
+  global_.visit(v);  // v8
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -197,6 +224,7 @@ bool OgpoeModel<D, M, R, K, MaxBatch>::valid_config(const Config& c) noexcept {
   if (c.reservoir_fit_evaluations < 1 || c.reservoir_refits < -1 || c.reservoir_rows < 2)
     return false;
   if (!(c.novelty_variance >= 0.0 && c.novelty_variance <= 1.0)) return false;
+  if (!(c.global_gate >= 0.0) || !std::isfinite(c.global_gate)) return false;
   if (c.capacity_policy != CapacityPolicy::Nearest &&
       c.capacity_policy != CapacityPolicy::GrowRadius)
     return false;
@@ -311,6 +339,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   inv_scale_ = cfg_.input_scale.cwiseInverse();
   metric_ = inverse_squared_lengthscales(shared_hyper_);
   for (int k = 0; k < count; ++k) predictors_[k].load(experts_[k]);
+  global_.restore();  // m was validated in the dry run
   return Status::Ok;
 }
 
