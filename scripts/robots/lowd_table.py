@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """The table of docs/results/robots.md, "The default configuration": default, paper, robust and
-reservoir on the streams of lowd_streams.py. Usage: lowd_table.py OGPOE_STREAM DIR"""
+reservoir on the streams of lowd_streams.py. Usage: lowd_table.py OGPOE_STREAM DIR [CONFIGS]
+(CONFIGS: a comma list of the names below; default all)."""
 import subprocess, json, statistics, sys
 import os
-if len(sys.argv) != 3: sys.exit('usage: lowd_table.py OGPOE_STREAM DIR (the streams of lowd_streams.py)')
+if len(sys.argv) not in (3, 4): sys.exit('usage: lowd_table.py OGPOE_STREAM DIR [CONFIGS] (the streams of lowd_streams.py)')
 S = sys.argv[1]
 os.chdir(sys.argv[2])
 fams={
@@ -13,7 +14,9 @@ fams={
  's2d':  ([f's2d_{s}_train.csv' for s in range(6)], None, 2,20,20,40, 0.7),
  's3d':  ([f's3d_{s}_train.csv' for s in range(6)], None, 3,20,50,40, 0.7),
 }
-cfgs={'default':['--config','default'], 'paper':['--config','paper'], 'robust':['--config','robust'], 'reservoir':['--config','reservoir']}
+cfgs={'default':['--config','default'], 'default-noglobal':['--config','default','--global','off'],
+      'paper':['--config','paper'], 'robust':['--config','robust'], 'reservoir':['--config','reservoir']}
+if len(sys.argv) == 4: cfgs={k:v for k,v in cfgs.items() if k in sys.argv[3].split(',')}
 print('| stream | config | RMSE median | worst | K median | capacity hits | update p99 ms (max over streams) |')
 print('|---|---|---|---|---|---|---|')
 for fam,(trs,te,D,M,B,I,lam) in fams.items():
