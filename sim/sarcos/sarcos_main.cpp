@@ -78,6 +78,7 @@ const char* kUsage =
     "            greedyz (L-BFGS-B moves theta only; Z from the greedy selection)\n"
     "            global / noglobal (the global expert on / off; on in default, needs res)\n"
     "            gateP (the global expert's gate exponent; default 0.25)\n"
+    "            grebN (rebuild the global expert every N samples between fits; 0: with fits)\n"
     "  --near N1,N2  also score gPoE/rBCM over the N nearest experts   --theta  print theta\n";
 
 bool parse(int argc, char** argv, Args& a) {
@@ -348,6 +349,8 @@ bool variant(const std::string& spec, StreamOptions& o, int& M, Calibration* cal
       o.global_expert = t == "global";
     } else if (t.rfind("gate", 0) == 0) {
       o.global_gate = num(t, 4);
+    } else if (t.rfind("greb", 0) == 0) {
+      o.global_rebuild = static_cast<long>(num(t, 4));
     } else if (t.rfind("resrows", 0) == 0) {
       o.reservoir_rows = static_cast<int>(num(t, 7));
       if (o.reservoir_rows < 2 || o.reservoir_rows > 400) return false;

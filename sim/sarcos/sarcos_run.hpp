@@ -84,8 +84,10 @@ struct StreamOptions {
   bool reservoir_retrain = false;    ///< OgpoeConfig::reservoir_retrain
   bool global_expert = false;        ///< OgpoeConfig::global_expert
   double global_gate = 0.25;         ///< OgpoeConfig::global_gate
-  double novelty = 0.0;              ///< OgpoeConfig::novelty_variance
-  bool optimize_inducing = true;     ///< ExpertFitOptions::optimize_inducing
+  /// OgpoeConfig::global_rebuild_samples (its default, W / 4)
+  long global_rebuild = ogpoe::OgpoeConfig<kInputs, 1>{}.global_rebuild_samples;
+  double novelty = 0.0;           ///< OgpoeConfig::novelty_variance
+  bool optimize_inducing = true;  ///< ExpertFitOptions::optimize_inducing
 };
 
 /// Issue 14's `robust` configuration (docs/results/robots.md): the shared variant with lambda
@@ -285,6 +287,7 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
   cfg.reservoir_retrain = o.reservoir_retrain;
   cfg.global_expert = o.global_expert && o.reservoir;
   cfg.global_gate = o.global_gate;
+  cfg.global_rebuild_samples = o.global_rebuild;
   cfg.novelty_variance = o.novelty;
   cfg.fit.optimize_inducing = o.optimize_inducing;
   if (o.inducing_margin > 0.0) cfg.fit.inducing_margin = o.inducing_margin;

@@ -50,7 +50,7 @@ const char* stream_usage() {
          "                    [--defer-fit] [--retrain]\n"
          "                    [--config default|paper|robust|reservoir]\n"
          "                    [--forgetting G] [--greedy-z] [--prior-std S] [--global on|off]\n"
-         "                    [--global-gate P]\n"
+         "                    [--global-gate P] [--global-rebuild N]\n"
          "  --config default (without --config): lambda 1.5 (standardised units), theta shared\n"
          "  after min(50 D, 1000) samples (--shared-after), fitted on a 400-row reservoir\n"
          "  (--hyper-from-reservoir --reservoir-rows 400) at that count and each doubling,\n"
@@ -246,6 +246,8 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
         target = &a.frozen_iter;
       else if (k == "--fusion-nearest")
         target = &a.fusion_nearest;
+      else if (k == "--global-rebuild")
+        target = &a.global_rebuild;
       else if (k == "--seed")
         ltarget = &a.seed;
       if (target == nullptr && ltarget == nullptr) {
@@ -298,6 +300,8 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
   }
   if (a.targets.empty()) a.targets.push_back(a.dim + 1);
   if (a.init < 0) a.init = 2 * a.M;
+  if (a.global_rebuild < 0)
+    a.global_rebuild = std::max(1, static_cast<int>(ogpoe::default_warm_up(a.dim) / 4));
   if (a.shared_after < 0 || a.frozen_iter < 0 || a.fusion_nearest < 0) {
     error = "--shared-after, --frozen-iter and --fusion-nearest must be >= 0";
     return false;

@@ -95,6 +95,7 @@ int run_stream(const StreamArgs& a, const StreamData& data) {
   cfg.fit.log_prior_std = a.prior_std;
   cfg.global_expert = a.global == 1;
   cfg.global_gate = a.global_gate;
+  cfg.global_rebuild_samples = a.global_rebuild;
   std::unique_ptr<typename Model::HyperFit> hyper_fit;  // the reservoir fit's workspace
   if (a.hyper_from_reservoir) {
     hyper_fit = std::make_unique<typename Model::HyperFit>();

@@ -212,6 +212,41 @@ TEST(GlobalExpertInModel, TheDefaultHasItFromTheFirstFitAndThePaperNever) {
   EXPECT_TRUE(std::isfinite(g.mean(0)) && g.latent_variance > 0.0);
 }
 
+// Between fits (at W = 100 samples in 2-D and each doubling) the global expert is rebuilt every
+// W / 4 samples under its theta on the reservoir as it then is.
+TEST(GlobalExpertInModel, ItIsRebuiltBetweenFitsUnderItsTheta) {
+  const Stream2 s(400);
+  static Model2 model;
+  static Model2::HyperFit fit;
+  model.attach_hyper_fit(&fit);
+  const Model2::Config c{};
+  EXPECT_EQ(c.global_rebuild_samples, 25);
+  ASSERT_EQ(model.configure(c), Status::Ok);
+  int fits = 0, rebuilds = 0, rebuilds_that_kept_theta = 0;
+  for (int b = 0; b < 20; ++b) {
+    ogpoe::BatchReport rep;
+    ASSERT_EQ(model.add_batch(s.x.data() + 40 * b, s.y.data() + 20 * b, 20, &rep), Status::Ok);
+    if (!rep.hyper_fit_requested) continue;
+    const bool rebuild = fit.global_only();
+    const Model2::GlobalCache before = model.global_expert();
+    ASSERT_EQ(fit.run(), Status::Ok);
+    ASSERT_EQ(model.adopt_hyper_fit(), Status::Ok);
+    const Model2::GlobalCache& after = model.global_expert();
+    ASSERT_TRUE(after.active());
+    if (!rebuild) {
+      ++fits;
+      continue;
+    }
+    ++rebuilds;
+    if (after.log_sf2 == before.log_sf2 && after.log_sn2 == before.log_sn2 &&
+        after.log_ell[0] == before.log_ell[0] && after.alpha[0] != before.alpha[0])
+      ++rebuilds_that_kept_theta;
+  }
+  EXPECT_EQ(fits, 2);  // at 100 and 200 samples seen (the next at 400, after the stream)
+  EXPECT_GE(rebuilds, 5);
+  EXPECT_EQ(rebuilds_that_kept_theta, rebuilds);
+}
+
 TEST(GlobalExpertInModel, SnapshotAndBlobCarryIt) {
   const Stream2 s(400);
   static Model2 model, copy;

@@ -151,6 +151,11 @@ struct OgpoeConfig {
   /// region and takes over where none does. 0: no gate (plain gPoE member). The default 0.25 is
   /// the smallest gate measured that loses nothing anywhere: docs/results/robots.md.
   double global_gate = 0.25;
+  /// Between two fits, the global expert is rebuilt under its theta from the reservoir as it is
+  /// then, every this many samples (a job like a fit: BatchReport::hyper_fit_requested; 29 ms of
+  /// the job's thread at G = 256, D = 21). 0: only with the fits, at W and each doubling. The
+  /// default W / 4 (250 at D = 21): docs/results/robots.md, "The global expert".
+  std::int64_t global_rebuild_samples = kDefaultWarmUp / 4 > 0 ? kDefaultWarmUp / 4 : 1;
 };
 
 /// The opening radius under CapacityPolicy::GrowRadius with `count` of `limit` clusters in use:
@@ -359,8 +364,9 @@ class OgpoeModel {
     std::int64_t reservoir_fill = 0;
     std::int64_t reservoir_rng = 0x2545F4914F6CDD1D;
     std::int64_t next_refit = 0;
-    std::int64_t refits = 0;           ///< reservoir fits done
-    std::int64_t fit_outstanding = 0;  ///< 1: a fit was set up and not adopted yet
+    std::int64_t refits = 0;               ///< reservoir fits done
+    std::int64_t fit_outstanding = 0;      ///< 1: a fit, 2: a global rebuild, set up, not adopted
+    std::int64_t next_global_rebuild = 0;  ///< sample count of the next global-only job
   };
   // The serialised fields, one list for every direction (wire::Writer, the validating dry run,
   // the loading pass): keeps writer and reader in step.
@@ -408,6 +414,14 @@ class OgpoeModel {
   Status learn(int n, BatchReport& rep) noexcept;
   void freeze_shared_hyperparameters(BatchReport* rep) noexcept;
   void request_hyper_fit(BatchReport* rep) noexcept;
+  void request_global_rebuild(BatchReport* rep) noexcept;
+  GpHyperparameters<D> global_theta() const noexcept {
+    GpHyperparameters<D> h;
+    h.kernel.log_sf2 = global_.log_sf2;
+    for (int d = 0; d < D; ++d) h.kernel.log_ell(d) = global_.log_ell[d];
+    h.log_sn2 = global_.log_sn2;
+    return h;
+  }
   void share_and_freeze(const GpHyperparameters<D>& theta) noexcept;
   bool reservoir_complete() const noexcept {
     return counters_.reservoir_seen == counters_.reservoir_fill && counters_.reservoir_fill > 0;
@@ -658,6 +672,10 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::learn(int n, BatchReport& rep) noexcept
   else if (hyper_frozen_ && cfg_.shared_hyper_from_reservoir &&
            counters_.samples >= counters_.next_refit && counters_.fit_outstanding == 0)
     request_hyper_fit(&rep);
+  else if (hyper_frozen_ && cfg_.shared_hyper_from_reservoir && cfg_.global_expert &&
+           cfg_.global_rebuild_samples > 0 && global_.active() &&
+           counters_.samples >= counters_.next_global_rebuild && counters_.fit_outstanding == 0)
+    request_global_rebuild(&rep);
   const ExpertFitOptions& options = hyper_frozen_ ? frozen_fit_ : fit_;
   const int existing = dp_.count();
   // 1. Partition (eq. 7): means are fixed during the batch; new clusters start at their sample.
@@ -793,15 +811,30 @@ void OgpoeModel<D, M, R, K, MaxBatch>::request_hyper_fit(BatchReport* rep) noexc
   // The global expert's theta: the configured bounds without the 2 lambda cap (it models the
   // whole map, whose lengthscales on a smooth robot far exceed a cluster's radius).
   if (cfg_.global_expert) {
-    GpHyperparameters<D> warm = cold;
-    if (global_.active()) {
-      warm.kernel.log_sf2 = global_.log_sf2;
-      for (int d = 0; d < D; ++d) warm.kernel.log_ell(d) = global_.log_ell[d];
-      warm.log_sn2 = global_.log_sn2;
-    }
-    job.want_global(warm, cfg_.fit);
+    job.want_global(global_.active() ? global_theta() : cold, cfg_.fit);
+    counters_.next_global_rebuild = counters_.samples + cfg_.global_rebuild_samples;
   }
   counters_.fit_outstanding = 1;
+  if (cfg_.reservoir_fit_deferred) {
+    if (rep != nullptr) rep->hyper_fit_requested = true;
+    return;
+  }
+  job.run();
+  adopt_hyper_fit();
+}
+
+// The global expert rebuilt under its theta on the reservoir as it is now (between two fits;
+// docs/model.md, "The global expert"): a job like a fit, served and adopted the same way.
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::request_global_rebuild(BatchReport* rep) noexcept {
+  counters_.next_global_rebuild = counters_.samples + cfg_.global_rebuild_samples;
+  const int n = static_cast<int>(counters_.reservoir_fill);
+  HyperFit& job = *hyper_fit_;
+  if (n < 2 || job.set_up(Xr_.data(), Yr_.data(), n, shared_hyper_, shared_hyper_, cfg_.fit,
+                          cfg_.reservoir_fit_evaluations) != Status::Ok)
+    return;
+  job.want_global_only(global_theta(), cfg_.fit);
+  counters_.fit_outstanding = 2;
   if (cfg_.reservoir_fit_deferred) {
     if (rep != nullptr) rep->hyper_fit_requested = true;
     return;
@@ -814,7 +847,15 @@ template <int D, int M, int R, int K, int MaxBatch>
 Status OgpoeModel<D, M, R, K, MaxBatch>::adopt_hyper_fit() noexcept {
   if (counters_.fit_outstanding == 0 || hyper_fit_ == nullptr || !hyper_fit_->done())
     return Status::InvalidArgument;
+  const bool global_only = counters_.fit_outstanding == 2;
   counters_.fit_outstanding = 0;
+  if (global_only) {
+    if (hyper_fit_->global_status() == Status::Ok)
+      global_ = hyper_fit_->global();
+    else
+      ++counters_.failed_updates;
+    return hyper_fit_->global_status();
+  }
   if (hyper_fit_->status() != Status::Ok) {
     ++counters_.failed_updates;
     return hyper_fit_->status();

@@ -169,6 +169,8 @@ void OgpoeModel<D, M, R, K, MaxBatch>::visit_scalars(V& v, Config& cfg, ExpertFi
   v.flag(cfg.reservoir_retrain);
   v.flag(cfg.global_expert);
   v.f64(cfg.global_gate);
+  v.i64(cfg.global_rebuild_samples);
+  v.i64(counters.next_global_rebuild);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
@@ -224,7 +226,8 @@ bool OgpoeModel<D, M, R, K, MaxBatch>::valid_config(const Config& c) noexcept {
   if (c.reservoir_fit_evaluations < 1 || c.reservoir_refits < -1 || c.reservoir_rows < 2)
     return false;
   if (!(c.novelty_variance >= 0.0 && c.novelty_variance <= 1.0)) return false;
-  if (!(c.global_gate >= 0.0) || !std::isfinite(c.global_gate)) return false;
+  if (!(c.global_gate >= 0.0) || !std::isfinite(c.global_gate) || c.global_rebuild_samples < 0)
+    return false;
   if (c.capacity_policy != CapacityPolicy::Nearest &&
       c.capacity_policy != CapacityPolicy::GrowRadius)
     return false;
@@ -312,7 +315,7 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
       (hyper_frozen && !valid_fit(frozen)))
     return Status::CorruptData;
   if (counters.reservoir_fill > reservoir_capacity(cfg) ||
-      counters.reservoir_fill > counters.reservoir_seen || counters.fit_outstanding > 1)
+      counters.reservoir_fill > counters.reservoir_seen || counters.fit_outstanding > 2)
     return Status::CorruptData;
 
   // Load: the same fields again, now into the model (cannot fail: the bytes were just read).
@@ -322,7 +325,11 @@ Status OgpoeModel<D, M, R, K, MaxBatch>::deserialize(const std::uint8_t* buffer,
   const int keep_nearest = cfg_.fusion_nearest;
   visit_scalars(load, cfg_, fit_, frozen_fit_, shared_hyper_, hyper_frozen_, counters_);
   visit_clusters(load, count, reservoir_capacity(cfg));
-  if (counters_.fit_outstanding != 0) {
+  if (counters_.fit_outstanding == 2) {
+    // A global rebuild lived in the writer's workspace: request it again at the next batch.
+    counters_.fit_outstanding = 0;
+    counters_.next_global_rebuild = counters_.samples;
+  } else if (counters_.fit_outstanding != 0) {
     // The job lived in the writer's workspace, not in the blob: request it again at the next batch.
     counters_.fit_outstanding = 0;
     counters_.next_refit = counters_.samples;

@@ -37,6 +37,7 @@ class ReservoirFit {
                 int evaluations) noexcept {
     done_ = false;
     global_wanted_ = false;
+    global_only_ = false;
     if (n < 2 || n > N || X == nullptr || Y == nullptr) return Status::InvalidArgument;
     for (int i = 0; i < n * D; ++i) X_.data()[i] = X[i];
     for (int i = 0; i < n * R; ++i) Y_.data()[i] = Y[i];
@@ -56,11 +57,29 @@ class ReservoirFit {
     global_warm_ = warm;
     global_bounds_ = bounds;
   }
+  /// Instead of fitting anything, only rebuild the global expert on the job's rows under
+  /// `theta` (its current theta; OgpoeConfig::global_rebuild_samples). result() is then the
+  /// shared theta the job was set up with. Call after set_up().
+  void want_global_only(const GpHyperparameters<D>& theta,
+                        const ExpertFitOptions& bounds) noexcept {
+    want_global(theta, bounds);
+    global_only_ = true;
+  }
+  bool global_only() const noexcept { return global_only_; }
 
   /// Fits from both starts; the lower NLML wins (a cold start can end on the plateau where every
   /// lengthscale is far below the sample spacing; a warm start alone walks the ARD lengthscales
   /// off to their bounds over the refits). OptimizerFailed when neither start gave a finite NLML.
   Status run() noexcept {
+    if (global_only_) {
+      result_ = warm_;
+      status_ = Status::Ok;
+      global_result_ = global_warm_;
+      global_status_ = builder_.build(global_result_, X_.data(), Y_.data(), n_,
+                                      global_bounds_.jitter_relative, global_);
+      done_ = true;
+      return status_;
+    }
     status_ = fit_two_starts(warm_, bounds_, result_);
     if (global_wanted_) {
       GpHyperparameters<D> cold_global = cold_;
@@ -110,6 +129,7 @@ class ReservoirFit {
   Status status_ = Status::Ok;
   bool done_ = false;
   bool global_wanted_ = false;
+  bool global_only_ = false;
   GpHyperparameters<D> global_warm_, global_result_;
   ExpertFitOptions global_bounds_;
   Status global_status_ = Status::Ok;
