@@ -21,15 +21,19 @@ target_compile_definitions(ogpoe_sarcos_test_mat_to_csv PRIVATE
 # Bounds: ~60 % margin on the small SARCOS value, ~20 % on the others. The default configuration
 # (OgpoeConfig's defaults), measured 2026-12-21: SARCOS K 351, held-out 0.00050, prequential
 # 0.344 (lambda 1: 0.00117, lambda 8: 0.0220; linear 0.0515); Panda K 153, held-out 0.221
-# (lambda 1: 0.263, lambda 8: 0.208; linear 0.413). The same margins.
+# (lambda 1: 0.263, lambda 8: 0.208; linear 0.413). The same margins. With the global expert
+# (measured 2026-12-24): SARCOS held-out 0.00043, prequential 0.254 (lambda 1: 0.00053, lambda 8:
+# 0.00869); Panda held-out 0.303 (lambda 1: 0.330, lambda 8: 0.201): this seed-11 stream is the
+# one short arm stream measured where the global expert costs tau 1 (+37 %; seeds 12-14: -2 to
+# -5 % on tau 1, -50 to -84 % on tau 4; docs/results/robots.md). The same margins.
 if(TARGET ogpoe_arm)
   target_link_libraries(ogpoe_sarcos_test_robust_regression PRIVATE ogpoe::arm)
   target_compile_definitions(ogpoe_sarcos_test_robust_regression PRIVATE
     OGPOE_SARCOS_DATA_DIR="${OGPOE_SARCOS_DATA_DIR}"
     OGPOE_ROBUST_SARCOS_NMSE_HELD_BOUND=0.00045 OGPOE_ROBUST_SARCOS_PREQ_NMSE_BOUND=0.27
     OGPOE_ROBUST_PANDA_NMSE_HELD_BOUND=0.235
-    OGPOE_DEFAULT_SARCOS_NMSE_HELD_BOUND=0.0008 OGPOE_DEFAULT_SARCOS_PREQ_NMSE_BOUND=0.42
-    OGPOE_DEFAULT_PANDA_NMSE_HELD_BOUND=0.27)
+    OGPOE_DEFAULT_SARCOS_NMSE_HELD_BOUND=0.0007 OGPOE_DEFAULT_SARCOS_PREQ_NMSE_BOUND=0.31
+    OGPOE_DEFAULT_PANDA_NMSE_HELD_BOUND=0.36)
 else()
   set_target_properties(ogpoe_sarcos_test_robust_regression PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
