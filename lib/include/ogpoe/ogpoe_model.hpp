@@ -415,6 +415,7 @@ class OgpoeModel {
   void freeze_shared_hyperparameters(BatchReport* rep) noexcept;
   void request_hyper_fit(BatchReport* rep) noexcept;
   void request_global_rebuild(BatchReport* rep) noexcept;
+  void start_job(int kind, BatchReport* rep) noexcept;
   GpHyperparameters<D> global_theta() const noexcept {
     GpHyperparameters<D> h;
     h.kernel.log_sf2 = global_.log_sf2;
@@ -814,12 +815,19 @@ void OgpoeModel<D, M, R, K, MaxBatch>::request_hyper_fit(BatchReport* rep) noexc
     job.want_global(global_.active() ? global_theta() : cold, cfg_.fit);
     counters_.next_global_rebuild = counters_.samples + cfg_.global_rebuild_samples;
   }
-  counters_.fit_outstanding = 1;
+  start_job(1, rep);
+}
+
+// A job set up in the workspace (1: a fit, 2: a global rebuild) is the caller's to run when the
+// fits are deferred; otherwise it runs and is adopted here.
+template <int D, int M, int R, int K, int MaxBatch>
+void OgpoeModel<D, M, R, K, MaxBatch>::start_job(int kind, BatchReport* rep) noexcept {
+  counters_.fit_outstanding = kind;
   if (cfg_.reservoir_fit_deferred) {
     if (rep != nullptr) rep->hyper_fit_requested = true;
     return;
   }
-  job.run();
+  hyper_fit_->run();
   adopt_hyper_fit();
 }
 
@@ -834,13 +842,7 @@ void OgpoeModel<D, M, R, K, MaxBatch>::request_global_rebuild(BatchReport* rep) 
                           cfg_.reservoir_fit_evaluations) != Status::Ok)
     return;
   job.want_global_only(global_theta(), cfg_.fit);
-  counters_.fit_outstanding = 2;
-  if (cfg_.reservoir_fit_deferred) {
-    if (rep != nullptr) rep->hyper_fit_requested = true;
-    return;
-  }
-  job.run();
-  adopt_hyper_fit();
+  start_job(2, rep);
 }
 
 template <int D, int M, int R, int K, int MaxBatch>
