@@ -147,7 +147,7 @@ struct OgpoeConfig {
   /// Active from the first reservoir fit on.
   bool global_expert = true;
   /// The global expert's weight in the fusion is multiplied by (min_i V_i / s_i)^global_gate over
-  /// the local experts asked (docs/model.md eq. F1): it defers to a local expert that knows its
+  /// the local experts asked (docs/math.md eq. F1): it defers to a local expert that knows its
   /// region and takes over where none does. 0: no gate (plain gPoE member). The default 0.25 is
   /// the smallest gate measured that loses nothing anywhere: docs/results/robots.md.
   double global_gate = 0.25;
@@ -200,11 +200,12 @@ class OgpoeModel {
   using Expert = SparseGpExpert<D, M, R>;
   using Config = OgpoeConfig<D, R>;
   using Input = Eigen::Matrix<double, D, 1>;
-  /// The reservoir fit's workspace and job (sparse_gp/reservoir_fit.hpp): two kReservoir^2 arrays
-  /// of doubles (2.6 MB at 400 rows) and a solver of the expert trainer's size, so it is not part
-  /// of every model but owned by the caller (attach_hyper_fit).
   /// The global expert's inducing capacity (model/defaults.hpp).
   static constexpr int kGlobalInducing = default_global_inducing(D, kReservoir);
+  /// The reservoir fit's workspace and job (sparse_gp/reservoir_fit.hpp): two kReservoir^2 arrays
+  /// of doubles (2.6 MB at 400 rows), a solver of the expert trainer's size and the global
+  /// expert's builder (three kGlobalInducing^2 arrays and its selection's factor: 2.7 MB at
+  /// G = 256), so it is not part of every model but owned by the caller (attach_hyper_fit).
   using HyperFit =
       ReservoirFit<D, R, kReservoir, ExpertTrainer<D, M, R, MaxBatch>::kVars, kGlobalInducing>;
   using Prediction = FusedPrediction<R>;
