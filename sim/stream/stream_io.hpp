@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+inline constexpr int kGlobalRebuildUnset = -2147483647 - 1;
+
 struct StreamArgs {
   std::string train, test, inducing, predictions;
   int dim = 0;
@@ -40,7 +42,8 @@ struct StreamArgs {
   bool greedy_z = false;    ///< --greedy-z: L-BFGS-B moves theta only
   int global = -1;  ///< --global on|off: the global expert (-1 unset: on in the default only)
   double global_gate = 0.25;  ///< --global-gate P: OgpoeConfig::global_gate
-  int global_rebuild = -1;  ///< --global-rebuild N: OgpoeConfig::global_rebuild_samples (-1: W / 4)
+  /// --global-rebuild N: OgpoeConfig::global_rebuild_samples (unset: W / 4)
+  int global_rebuild = kGlobalRebuildUnset;
   /// --config default (without --config: OgpoeConfig's defaults, docs/stream.md: reservoir with
   /// --shared-after min(50 D, 1000) and --retrain), paper (the paper's algorithm, every flag as
   /// given), robust (issue 14's: lambda 1.5 unless given, --shared-after 1000, --fusion-nearest 3,

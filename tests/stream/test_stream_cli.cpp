@@ -201,7 +201,9 @@ TEST(StreamCli, RobustConfigurationAndItsFlags) {
        {" --config fast", " --lambda 0.5 --capacity-policy merge", " --lambda 0.5 --novelty 1.5",
         " --lambda 0.5 --lambda-lengthscales -1", " --lambda 0.5 --forgetting 0",
         " --lambda 0.5 --forgetting 1.5", " --config reservoir --reservoir-rows 1",
-        " --config reservoir --reservoir-rows 401", " --prior-std -1", " --prior-std nan"}) {
+        " --config reservoir --reservoir-rows 401", " --prior-std -1", " --prior-std nan",
+        " --global maybe", " --global-gate -1", " --global-rebuild -3",
+        " --config paper --lambda 0.5 --global on"}) {
     r = run(base + bad);
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_FALSE(r.err_tail.empty()) << bad;
