@@ -56,7 +56,7 @@ struct ExpertOpinion {
   double noise_variance;
   double squared_distance;  ///< to the expert's cluster mean (scaled input space)
   /// Multiplies the expert's weight in the product rules (beta_i for gPoE and rBCM, 1 for PoE
-  /// and BCM): the model gates the global expert with it (docs/model.md eq. F1).
+  /// and BCM): the model gates the global expert with it (docs/math.md eq. F1).
   double weight = 1.0;
 };
 

@@ -11,7 +11,6 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
-#include <utility>
 
 #include "ogpoe/lbfgsb.hpp"
 #include "ogpoe/sparse_gp/exact_hyper_fit.hpp"
@@ -80,14 +79,12 @@ class ReservoirFit {
       done_ = true;
       return status_;
     }
-    status_ = fit_two_starts(warm_, bounds_, result_);
+    status_ = fit_two_starts(cold_, warm_, bounds_, result_);
     if (global_wanted_) {
       GpHyperparameters<D> cold_global = cold_;
       cold_global.kernel.log_ell.setConstant(
           std::log(std::fmin(std::sqrt(static_cast<double>(D)), global_bounds_.lengthscale_upper)));
-      std::swap(cold_, cold_global);
-      global_status_ = fit_two_starts(global_warm_, global_bounds_, global_result_);
-      std::swap(cold_, cold_global);
+      global_status_ = fit_two_starts(cold_global, global_warm_, global_bounds_, global_result_);
       if (global_status_ == Status::Ok)
         global_status_ = builder_.build(global_result_, X_.data(), Y_.data(), n_,
                                         global_bounds_.jitter_relative, global_);
@@ -106,10 +103,11 @@ class ReservoirFit {
   const GlobalCache& global() const noexcept { return global_; }
 
  private:
-  Status fit_two_starts(const GpHyperparameters<D>& warm_start, const ExpertFitOptions& bounds,
+  Status fit_two_starts(const GpHyperparameters<D>& cold_start,
+                        const GpHyperparameters<D>& warm_start, const ExpertFitOptions& bounds,
                         GpHyperparameters<D>& result) noexcept {
-    GpHyperparameters<D> cold = cold_, warm = warm_start;
-    fit_.set_prior(cold_, bounds.log_prior_std);
+    GpHyperparameters<D> cold = cold_start, warm = warm_start;
+    fit_.set_prior(cold_start, bounds.log_prior_std);
     const bool cold_ok = fit_.fit(X_.data(), Y_.data(), n_, bounds, cold, solver_, x_, lower_,
                                   upper_, evaluations_) == Status::Ok;
     const double cold_value = cold_ok ? fit_.value() : std::numeric_limits<double>::infinity();
