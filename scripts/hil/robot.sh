@@ -3,7 +3,8 @@
 # installs, in the PREEMPT_RT qemu guest against the simulated drives and tracker processes
 # (tests/hil/guest/robot_steps.sh: the free-space run and the fault runs, each asserted in the
 # guest), then the free-space run's errors against the in-process lock-step run of the same
-# trajectory with the same seeds (ogpoe-ctr-experiments --points N --passes 1): within 10 %.
+# trajectory over 16 tracker-noise seeds (ogpoe-ctr-experiments --points N --passes 1
+# --tracker-seed S): within the seeds' median +- 4 sd.
 #   scripts/hil/robot.sh --scratch DIR --reference ogpoe-ctr-experiments --steps robot_steps.sh
 #                        <static binaries and files for the guest...>
 # Exit: 0 pass, 1 fail, 77 skipped (run.sh's reasons).
@@ -47,23 +48,45 @@ if [ "$rc" -ne 0 ] && grep -q "heartbeat timeout" "$S/hil.log" && [ "${uptime_s:
   rc=$?
 fi
 
-echo "hil-robot: in-process lock-step reference (${POINTS} points, 1 pass)"
-"$REF" --only free --points "$POINTS" --passes 1 --no-tick-predictions > "$S/reference.log" 2>&1
-ref_rc=$?
-grep -E "all  (learned|hybrid) vs measured" "$S/reference.log"
-ref() { sed -n "s/.*all  $1 vs measured *\([0-9.]*\) +-.*/\1/p" "$S/reference.log" | head -1; }
+# The reference is a distribution, not one run: the guest's run draws the tracker's noise at other
+# frames than the lock-step run does, which is a different noise seed. Over 64 seeds (measured
+# 2026-12-24) the lock-step mean errors spread 0.71-0.85 mm learned and 0.51-0.61 mm hybrid, sd
+# 3.5 % of the median; the default seed sits at 0.83 / 0.58, so a fixed 10 % band around it failed
+# a good guest run at 0.513 mm hybrid (CI, stop 26). The band is the seeds' median +- 4 sd (sd at
+# least 2 % of the median: the reference prints two decimals); a broken learner is off by far more
+# (the analytical model's error is 4.1 mm).
+SEEDS=16
+echo "hil-robot: in-process lock-step reference (${POINTS} points, 1 pass, tracker-noise seeds 1-${SEEDS})"
+ref_rc=0
+: > "$S/reference.tsv"
+for seed in $(seq 1 "$SEEDS"); do
+  "$REF" --only free --points "$POINTS" --passes 1 --no-tick-predictions --tracker-seed "$seed" \
+    > "$S/reference-$seed.log" 2>&1 || { ref_rc=$?; echo "hil-robot: reference seed $seed: rc $ref_rc"; }
+  for m in learned hybrid; do
+    v=$(sed -n "s/.*all  $m vs measured *\([0-9.]*\) +-.*/\1/p" "$S/reference-$seed.log" | head -1)
+    [ -n "$v" ] && printf '%s\t%s\n' "$m" "$v" >> "$S/reference.tsv"
+  done
+done
 hil() { grep -a '@@RESULT' "$S/hil.log" | sed -n "s/.*mean error $1 \([0-9.]*\) mm.*/\1/p" | head -1; }
 fail=0
-[ "$ref_rc" -eq 0 ] || { echo "hil-robot: FAIL: the reference run failed (rc $ref_rc)"; fail=1; }
+[ "$ref_rc" -eq 0 ] || { echo "hil-robot: FAIL: a reference run failed (rc $ref_rc)"; fail=1; }
 for m in learned hybrid; do
-  r=$(ref $m) h=$(hil $m)
-  if [ -z "$r" ] || [ -z "$h" ]; then
-    echo "hil-robot: FAIL: $m: no error (reference '$r', HIL '$h')"
+  h=$(hil $m)
+  n=$(awk -v m="$m" '$1 == m' "$S/reference.tsv" | wc -l)
+  if [ -z "$h" ] || [ "$n" -ne "$SEEDS" ]; then
+    echo "hil-robot: FAIL: $m: no error (HIL '$h', $n of $SEEDS reference runs)"
     fail=1
     continue
   fi
-  verdict=$(awk -v r="$r" -v h="$h" 'BEGIN { d = (h - r) / r; printf "%+.1f%% %s", 100 * d, (d <= 0.10 && d >= -0.10) ? "ok" : "FAIL" }')
-  echo "hil-robot: $m mean error vs measured: HIL $h mm, lock-step $r mm: $verdict"
+  verdict=$(awk -v m="$m" -v h="$h" '$1 == m { x[n++] = $2; s += $2; ss += $2 * $2 }
+    END {
+      for (i = 1; i < n; i++) for (j = i; j > 0 && x[j - 1] > x[j]; j--) { t = x[j]; x[j] = x[j - 1]; x[j - 1] = t }
+      med = (n % 2) ? x[int(n / 2)] : (x[n / 2 - 1] + x[n / 2]) / 2
+      mean = s / n; sd = sqrt((ss - n * mean * mean) / (n - 1)); if (sd < 0.02 * med) sd = 0.02 * med
+      lo = med - 4 * sd; hi = med + 4 * sd
+      printf "lock-step %.3f-%.3f, median %.3f, sd %.3f: band %.3f-%.3f, HIL at %+.1f sd %s", x[0], x[n - 1], med, sd, lo, hi, (h - med) / sd, (h >= lo && h <= hi) ? "ok" : "FAIL"
+    }' "$S/reference.tsv")
+  echo "hil-robot: $m mean error vs measured: HIL $h mm; $verdict"
   case "$verdict" in *FAIL) fail=1 ;; esac
 done
 [ "$rc" -eq 0 ] || { echo "hil-robot: FAIL: guest steps failed (run.sh rc $rc)"; fail=1; }
