@@ -396,6 +396,12 @@ void print_expert_theta(const StreamResult& r) {
   print_theta("  p90", hi[0], ellhi, hi[kInputs + 1]);
   std::printf("  samples per expert: median %.0f, p10 %.0f, p90 %.0f\n", med[cols - 1],
               lo[cols - 1], hi[cols - 1]);
+  if (!r.global_theta.empty()) {
+    const auto& g = r.global_theta;
+    print_theta((r.opt.name + " global").c_str(), g[0],
+                std::vector<double>(g.begin() + 1, g.begin() + 1 + kInputs), g[kInputs + 1]);
+    std::printf("  global expert: %.0f inducing inputs\n", g[kInputs + 2]);
+  }
 }
 
 void report_stream(Out& out, const std::string& set, const StreamResult& r, const char* kind) {

@@ -211,6 +211,8 @@ struct StreamResult {
   std::vector<int> k_trace;                  ///< K after each batch
   /// Per expert: log sf2, log l_1..l_D, log sn2, samples seen (diagnostics: theta per expert).
   std::vector<std::vector<double>> theta;
+  /// The global expert's at the end (same layout, last: its inducing count); empty without one.
+  std::vector<double> global_theta;
 };
 
 template <int M, int R>
@@ -406,6 +408,26 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     res.fusion_scores.emplace_back(fname, score(ds, o.joints, P, &V));
   }
   res.predict_us = summarize3(pus);
+  if (model->global_expert().active()) {
+    // Diagnostics: the global expert alone (docs/results/robots.md), and its theta.
+    const auto& g = model->global_expert();
+    for (int i = 0; i < ds.test.n; ++i) {
+      double x[kInputs];
+      for (int d = 0; d < kInputs; ++d) x[d] = ds.test.row(i)[d];
+      const auto p = model->predict_global(x);
+      for (int r = 0; r < R; ++r) {
+        const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
+        P[static_cast<std::size_t>(i) * R + static_cast<std::size_t>(r)] = p.mean(r) * sd[c] + mean[c];
+        V[static_cast<std::size_t>(i) * R + static_cast<std::size_t>(r)] =
+            (p.latent_variance + p.noise_variance) * sd[c] * sd[c];
+      }
+    }
+    res.fusion_scores.emplace_back("global-only", score(ds, o.joints, P, &V));
+    res.global_theta.push_back(g.log_sf2);
+    for (int d = 0; d < kInputs; ++d) res.global_theta.push_back(g.log_ell[d]);
+    res.global_theta.push_back(g.log_sn2);
+    res.global_theta.push_back(static_cast<double>(g.count));
+  }
   for (int nn : o.nearest_scores) {
     model->set_fusion_nearest(nn);
     for (auto rule : {ogpoe::FusionRule::GPoE, ogpoe::FusionRule::RBCM}) {
