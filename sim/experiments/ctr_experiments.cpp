@@ -42,6 +42,8 @@ class Bench {
         learned_(std::make_unique<Model>()),
         hybrid_(std::make_unique<Model>()) {
     mean_ctx_.model = &hybrid_solver_;
+    learned_fit_ = attach_fit_workspace(o, *learned_);
+    hybrid_fit_ = attach_fit_workspace(o, *hybrid_);
     learned_config_ = model_config(o, offset, o.learned_fit);
     learned_mean_ = o.learned_mean;
     Model::Config hc = model_config(o, offset, o.hybrid_fit);
@@ -169,6 +171,7 @@ class Bench {
   CosseratModel hybrid_solver_;  ///< own warm start for the hybrid mean
   EmSensor sensor_;
   std::unique_ptr<Model> learned_, hybrid_;
+  std::unique_ptr<Model::HyperFit> learned_fit_, hybrid_fit_;  ///< --config default only
   CosseratMean mean_ctx_{};
   Model::Config learned_config_;
   std::unique_ptr<MeanFitter> fitter_;

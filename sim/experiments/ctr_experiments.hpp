@@ -41,6 +41,14 @@ struct ModelFitOverrides {
 };
 
 struct ExperimentOptions {
+  /// false: both GP models run the paper's algorithm (OgpoeConfig::paper()) with the settings
+  /// below. true (`--config default`): the library's default (OgpoeConfig{}: theta from reservoir
+  /// fits, the global expert, docs/model.md) with only what the rig knows: the input scaling, the
+  /// tracker's noise bounds and the signal-variance bound in mm^2; lambda, forgetting and the
+  /// L-BFGS-B iterations stay the default's unless given (--lambda, --gp forgetting=...).
+  bool library_default = false;
+  bool lambda_given = false;  ///< --lambda was given (library_default: else the default's)
+  bool max_iterations_given = false;
   double lambda = 3.75;  ///< DP-means radius in scaled joint units (the paper)
   // Fixed input scaling (q - q0) / scale: translations in units of 5 mm, rotations in rad, so the
   // ~30 mm translation ranges and the 2 pi rotation ranges both span ~6 units and lambda = 3.75

@@ -1,7 +1,7 @@
 // ogpoe-ctr-experiments: both CTR experiments of the OGPoE paper (Section V) on the simulated
 // robot, printing the results table (docs/results/ctr.md).
-//   ogpoe-ctr-experiments [--realtime | --direct] [--quick] [--csv-dir DIR]
-//       [--learned-mean constant|linear] [--signal-variance-upper MM2] [--lambda L]
+//   ogpoe-ctr-experiments [--realtime | --direct] [--quick] [--config paper|default]
+//       [--csv-dir DIR] [--learned-mean constant|linear] [--signal-variance-upper MM2] [--lambda L]
 //       [--alpha-scale RAD] [--beta-scale M] [--no-tick-predictions]
 // Default: through the runtime (RT loop, worker, triple buffer, HAL over the simulated drives and
 // tracker) in lock-step simulated time. --realtime: the same at 1 kHz wall clock (SCHED_FIFO when
@@ -221,10 +221,19 @@ int main(int argc, char** argv) {
       }
     } else if (std::strcmp(argv[i], "--max-iterations") == 0 && has_value) {
       o.max_iterations = std::atoi(argv[++i]);
+      o.max_iterations_given = true;
+    } else if (std::strcmp(argv[i], "--config") == 0 && has_value) {
+      const char* v = argv[++i];
+      if (std::strcmp(v, "default") != 0 && std::strcmp(v, "paper") != 0) {
+        std::fprintf(stderr, "--config: default or paper\n");
+        return 2;
+      }
+      o.library_default = std::strcmp(v, "default") == 0;
     } else if (std::strcmp(argv[i], "--signal-variance-upper") == 0 && has_value) {
       o.signal_variance_upper_mm2 = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--lambda") == 0 && has_value) {
       o.lambda = std::atof(argv[++i]);
+      o.lambda_given = true;
     } else if (std::strcmp(argv[i], "--alpha-scale") == 0 && has_value) {
       o.alpha_scale_rad = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--beta-scale") == 0 && has_value) {
@@ -243,7 +252,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: %s [--realtime | --direct] [--quick] [--points N] [--passes 1|2] "
+          "usage: %s [--realtime | --direct] [--quick] [--config paper|default] [--points N] "
+          "[--passes 1|2] "
           "[--tracker-latency-ms L [--align-latency]] "
           "[--csv-dir DIR] "
           "[--learned-mean "

@@ -62,6 +62,8 @@ class CtrLearner {
         learned_config_(model_config(o, offset, o.learned_fit)),
         fitter_(o.learned_mean, offset.data(), learned_config_.input_scale.data()) {
     worker_mean_.model = &worker_solver_;
+    learned_fit_ = attach_fit_workspace(o, *learned_);
+    hybrid_fit_ = attach_fit_workspace(o, *hybrid_);
     Model::Config hc = model_config(o, offset, o.hybrid_fit);
     hc.mean_function.fn = &CosseratMean::evaluate;
     hc.mean_function.context = &worker_mean_;
@@ -158,6 +160,7 @@ class CtrLearner {
     }
     if (size - pos != sizeof(MeanParams)) return Status::CorruptData;
     auto check = std::make_unique<Model>();
+    check->attach_hyper_fit(learned_fit_.get());  // used one at a time; null: the paper's
     for (auto& p : part) {
       check->configure(learned_config_);
       const Status st = check->deserialize(buf + p[0], p[1]);
@@ -202,6 +205,7 @@ class CtrLearner {
   }
 
   std::unique_ptr<Model> learned_, hybrid_;
+  std::unique_ptr<Model::HyperFit> learned_fit_, hybrid_fit_;  ///< the default's fits only
   CosseratModel worker_solver_;
   CosseratMean worker_mean_;
   CosseratMean* rt_mean_;

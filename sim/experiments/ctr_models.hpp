@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
 
 #include "ctr_experiments.hpp"
 #include "data_mean.hpp"
@@ -34,11 +35,26 @@ struct CosseratMean {
   }
 };
 
+/// The reservoir fit's workspace of a model in the library's default configuration
+/// (OgpoeModel::attach_hyper_fit; about 4 MB at this shape), allocated once at start-up; none for
+/// the paper's configuration, which has no reservoir fit.
+inline std::unique_ptr<Model::HyperFit> attach_fit_workspace(const ExperimentOptions& o, Model& m) {
+  if (!o.library_default) return nullptr;
+  auto fit = std::make_unique<Model::HyperFit>();
+  m.attach_hyper_fit(fit.get());
+  return fit;
+}
+
 /// The configuration of one GP model: the shared options, then that model's overrides.
 inline Model::Config model_config(const ExperimentOptions& o, const JointVector& offset,
                                   const ModelFitOverrides& v = {}) noexcept {
-  Model::Config c = Model::Config::paper();
-  c.lambda = v.lambda > 0 ? v.lambda : o.lambda;
+  Model::Config c = o.library_default ? Model::Config{} : Model::Config::paper();
+  const Model::Config library;  // the default's values, for what library_default leaves alone
+  if (v.lambda > 0 || !o.library_default || o.lambda_given)
+    c.lambda = v.lambda > 0 ? v.lambda : o.lambda;
+  // The worker thread trains off the RT loop, so the default's reservoir fit runs inside
+  // add_batch there (its CPU counts in the update time) instead of on a third thread.
+  if (o.library_default) c.reservoir_fit_deferred = false;
   c.input_offset = offset;
   for (int j = 0; j < 3; ++j) {
     c.input_scale(j) = o.beta_scale_m;
@@ -46,7 +62,10 @@ inline Model::Config model_config(const ExperimentOptions& o, const JointVector&
   }
   c.fit.signal_variance_upper =
       v.signal_variance_upper_mm2 > 0 ? v.signal_variance_upper_mm2 : o.signal_variance_upper_mm2;
-  c.fit.max_iterations = v.max_iterations >= 0 ? v.max_iterations : o.max_iterations;
+  c.fit.max_iterations = v.max_iterations >= 0 ? v.max_iterations
+                         : (o.library_default && !o.max_iterations_given)
+                             ? library.fit.max_iterations
+                             : o.max_iterations;
   c.fit.noise_variance_lower =
       v.noise_variance_lower_mm2 > 0 ? v.noise_variance_lower_mm2 : o.noise_variance_lower_mm2;
   c.fit.noise_variance_upper =
@@ -58,7 +77,9 @@ inline Model::Config model_config(const ExperimentOptions& o, const JointVector&
     c.shared_hyper_after_samples = v.shared_hyper_after_samples;
   if (v.frozen_max_iterations >= 0) c.frozen_max_iterations = v.frozen_max_iterations;
   if (v.fusion_nearest >= 0) c.fusion_nearest = v.fusion_nearest;
-  c.fit.forgetting = v.forgetting > 0 ? v.forgetting : o.forgetting;
+  c.fit.forgetting = v.forgetting > 0    ? v.forgetting
+                     : o.library_default ? library.fit.forgetting
+                                         : o.forgetting;
   return c;
 }
 

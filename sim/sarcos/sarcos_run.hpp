@@ -417,7 +417,8 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
       const auto p = model->predict_global(x);
       for (int r = 0; r < R; ++r) {
         const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
-        P[static_cast<std::size_t>(i) * R + static_cast<std::size_t>(r)] = p.mean(r) * sd[c] + mean[c];
+        P[static_cast<std::size_t>(i) * R + static_cast<std::size_t>(r)] =
+            p.mean(r) * sd[c] + mean[c];
         V[static_cast<std::size_t>(i) * R + static_cast<std::size_t>(r)] =
             (p.latent_variance + p.noise_variance) * sd[c] * sd[c];
       }

@@ -79,3 +79,23 @@ TEST(CtrExperiments, DynamicLoadContactAndUnlearning) {
     EXPECT_LE(rec, 40) << ex::kModelNames[m];
   }
 }
+
+// The library's default configuration (--config default: OgpoeConfig{} with the rig's input
+// scaling and noise bounds; docs/results/ctr.md, "The library default on the CTR"). Measured
+// 2026-12-24 on this quick version: pass 2 vs true learned 0.48 mm, hybrid 0.22 mm, pass 1 learned
+// 8.1 mm (the start theta until the first reservoir fit at 300 samples), K 33 / 46.
+TEST(CtrExperiments, LibraryDefaultLearnsFreeSpace) {
+  ex::ExperimentOptions o = quick();
+  o.library_default = true;
+  const ex::Result r = ex::run_free_space(o);
+  ASSERT_EQ(r.steps.size(), 2u * ex::kQuickWorkspacePoints);
+  EXPECT_EQ(r.failed_updates, 0);
+  const ex::ErrorStats ana = ex::pass_stats(r, kAnalytical, -1, true);
+  const ex::ErrorStats gp2 = ex::pass_stats(r, kLearned, 1, true);
+  const ex::ErrorStats hy2 = ex::pass_stats(r, kHybrid, 1, true);
+  EXPECT_LT(gp2.mean, 0.7);
+  EXPECT_LT(hy2.mean, 0.35);
+  EXPECT_LT(gp2.mean, ex::pass_stats(r, kLearned, 0, true).mean);
+  EXPECT_LT(hy2.mean, ana.mean);
+  EXPECT_LE(r.steps.back().experts_learned, 64);
+}
