@@ -38,6 +38,7 @@ struct ModelFitOverrides {
   int frozen_max_iterations = -1;         ///< OgpoeConfig's (library: 0)
   int fusion_nearest = -1;                ///< OgpoeConfig's (library: 0, all experts)
   double forgetting = -1;                 ///< per sample, (0, 1]; default: ExperimentOptions
+  int global_expert = -1;  ///< OgpoeConfig::global_expert, 0 / 1 (unset: the config's)
 };
 
 struct ExperimentOptions {

@@ -39,6 +39,7 @@ void for_each_setting(V& v, F&& f) {
   f("frozen-iterations", v.frozen_max_iterations, v.frozen_max_iterations >= 0);
   f("nearest", v.fusion_nearest, v.fusion_nearest >= 0);
   f("forgetting", v.forgetting, v.forgetting > 0);
+  f("global", v.global_expert, v.global_expert >= 0);
 }
 
 bool parse_override(const char* kv, ModelFitOverrides& v) {

@@ -77,6 +77,7 @@ inline Model::Config model_config(const ExperimentOptions& o, const JointVector&
     c.shared_hyper_after_samples = v.shared_hyper_after_samples;
   if (v.frozen_max_iterations >= 0) c.frozen_max_iterations = v.frozen_max_iterations;
   if (v.fusion_nearest >= 0) c.fusion_nearest = v.fusion_nearest;
+  if (v.global_expert >= 0) c.global_expert = v.global_expert != 0 && c.shared_hyper_from_reservoir;
   c.fit.forgetting = v.forgetting > 0    ? v.forgetting
                      : o.library_default ? library.fit.forgetting
                                          : o.forgetting;
