@@ -43,10 +43,11 @@ struct Rig {
   ctr::CosseratModel rt_solver{ctr::rucker2010_design()};
   ex::CosseratMean rt_mean;
   std::unique_ptr<ex::CtrLearner> learner;
-  explicit Rig(ex::LearnedMean mean = ex::LearnedMean::Constant) {
+  explicit Rig(ex::LearnedMean mean = ex::LearnedMean::Constant, bool library_default = false) {
     rt_mean.model = &rt_solver;
     ex::ExperimentOptions o;
     o.learned_mean = mean;
+    o.library_default = library_default;
     learner = std::make_unique<ex::CtrLearner>(o, ctr::rucker2010_home(), ctr::rucker2010_design(),
                                                &rt_mean, 64);
   }
@@ -150,4 +151,42 @@ TEST(CtrLearner, CheckpointRoundTripAndCorruptionIsRejected) {
       EXPECT_NEAR(ha.mean(k), hb.mean(k), 1e-6);
     }
   }
+}
+
+// The library default (--config default): both models own a reservoir-fit workspace, fit theta
+// inside add_batch at W = 300 samples and build the global expert; a checkpoint carries all of it
+// and the restored learner goes on learning exactly as the original.
+TEST(CtrLearner, LibraryDefaultCheckpointRoundTripAndContinuedLearning) {
+  Rig a(ex::LearnedMean::Constant, true);
+  a.train(samples(50, 16), samples(300, 17));
+  ASSERT_TRUE(a.learner->learned().hyperparameters_frozen()) << "the first fit is at 300 samples";
+  ASSERT_TRUE(a.learner->learned().global_expert().active());
+  ASSERT_TRUE(a.learner->hybrid().global_expert().active());
+  std::vector<std::uint8_t> buf(a.learner->serialized_size());
+  ASSERT_EQ(a.learner->serialize(buf.data(), buf.size()), buf.size());
+  Rig b(ex::LearnedMean::Constant, true);
+  ASSERT_EQ(b.learner->deserialize(buf.data(), buf.size()), ogpoe::Status::Ok);
+  EXPECT_EQ(b.learner->experts(), a.learner->experts());
+  // 260 more: past the global rebuild (every 75) and the refit at 600 samples, after the restore.
+  const Data more = samples(260, 18), probe = samples(5, 19);
+  const double sn2_before = a.learner->learned().shared_hyperparameters().log_sn2;
+  for (int i = 0; i < more.n; ++i)
+    for (Rig* r : {&a, &b})
+      ASSERT_EQ(r->learner->add_batch(more.X.data() + 6 * i, more.Y.data() + 3 * i, 1),
+                ogpoe::Status::Ok);
+  for (int i = 0; i < probe.n; ++i) {
+    const double* x = probe.X.data() + 6 * i;
+    const auto la = a.learner->learned().predict(x), lb = b.learner->learned().predict(x);
+    const auto ha = a.learner->hybrid().predict(x), hb = b.learner->hybrid().predict(x);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_DOUBLE_EQ(la.mean(k), lb.mean(k));
+      EXPECT_NEAR(ha.mean(k), hb.mean(k), 1e-6);  // the Cosserat mean's warm starts differ
+    }
+    EXPECT_DOUBLE_EQ(la.variance(), lb.variance());
+  }
+  const auto& ta = a.learner->learned().shared_hyperparameters();
+  EXPECT_NE(ta.log_sn2, sn2_before) << "a refit after the restore";
+  EXPECT_EQ(ta.log_sn2, b.learner->learned().shared_hyperparameters().log_sn2);
+  EXPECT_EQ(a.learner->learned_failures(), 0);
+  EXPECT_EQ(a.learner->hybrid_failures(), 0);
 }
