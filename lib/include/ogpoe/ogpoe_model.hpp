@@ -431,8 +431,15 @@ class OgpoeModel {
   void retrain_from_reservoir() noexcept;
   void offer_to_reservoir(int n) noexcept;
   int nearest_among(const Input& x, int count, double& d2) const noexcept;
+  /// The reservoir's rows: reservoir_rows, at most kReservoir; with forgetting gamma < 1 also at
+  /// most the window 4 / (1 - gamma) (docs/model.md, "The reservoir under forgetting").
   static int reservoir_capacity(const Config& c) noexcept {
-    return c.reservoir_rows < kReservoir ? c.reservoir_rows : kReservoir;
+    int rows = c.reservoir_rows < kReservoir ? c.reservoir_rows : kReservoir;
+    if (c.fit.forgetting < 1.0) {
+      const double window = std::ceil(4.0 / (1.0 - c.fit.forgetting));
+      if (window < rows) rows = window < 2.0 ? 2 : static_cast<int>(window);
+    }
+    return rows;
   }
   static Input inverse_squared_lengthscales(const GpHyperparameters<D>& h) noexcept {
     return (-2.0 * h.kernel.log_ell.array()).exp().matrix();
@@ -923,11 +930,23 @@ void OgpoeModel<D, M, R, K, MaxBatch>::retrain_from_reservoir() noexcept {
 
 // Algorithm R (Vitter 1985) over the scaled batch: after it, the reservoir is a uniform sample
 // without replacement of every row offered. splitmix64 draws the slots (deterministic, so a
-// resumed model continues exactly).
+// resumed model continues exactly). Under forgetting (gamma < 1) it is a window instead: the
+// latest reservoir_capacity() rows, the oldest replaced first, so that the fits and the global
+// expert forget a changed map as the experts do (docs/model.md, "The reservoir under forgetting").
 template <int D, int M, int R, int K, int MaxBatch>
 void OgpoeModel<D, M, R, K, MaxBatch>::offer_to_reservoir(int n) noexcept {
   if (!cfg_.shared_hyper_from_reservoir) return;
   const std::int64_t capacity = reservoir_capacity(cfg_);
+  if (cfg_.fit.forgetting < 1.0) {
+    for (int i = 0; i < n; ++i) {
+      const auto slot = static_cast<Eigen::Index>(counters_.reservoir_seen % capacity);
+      ++counters_.reservoir_seen;
+      Xr_.col(slot) = Xs_.col(i);
+      Yr_.col(slot) = Ys_.col(i);
+      if (counters_.reservoir_fill < capacity) ++counters_.reservoir_fill;
+    }
+    return;
+  }
   for (int i = 0; i < n; ++i) {
     std::int64_t slot = counters_.reservoir_seen;
     if (slot >= capacity) {
