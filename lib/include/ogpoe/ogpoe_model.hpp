@@ -114,6 +114,8 @@ struct OgpoeConfig {
   /// each time the sample count doubles, instead of being taken from the expert with the most
   /// samples (docs/model.md, "Shared hyperparameters from a reservoir"). Experts adopt a new theta
   /// at their next update. The fit's workspace is the caller's (OgpoeModel::attach_hyper_fit).
+  /// Under forgetting (fit.forgetting < 1) the reservoir is the window of the latest
+  /// ceil(4 / (1 - forgetting)) samples instead (docs/model.md, "The reservoir under forgetting").
   bool shared_hyper_from_reservoir = true;
   /// NLML evaluations of one reservoir fit, and how many refits follow the first (-1: one each
   /// time the sample count doubles, for ever).

@@ -83,7 +83,8 @@ struct ExpertFitOptions {
   double pgtol = 1e-5;
   /// Exponential forgetting in (0, 1] per sample (1 = off, the paper's method): before an update
   /// of n samples the old data's pseudo-likelihood is raised to forgetting^n, so the expert's
-  /// memory is ~1 / (1 - forgetting) samples (docs/math.md 6). For robots whose map changes.
+  /// memory is ~1 / (1 - forgetting) samples (docs/math.md 6). For robots whose map changes. A
+  /// model's reservoir then keeps only the latest ceil(4 / (1 - forgetting)) samples.
   double forgetting = 1.0;
 };
 
