@@ -299,14 +299,18 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
     std::abort();
   }
 
+  // A prediction (standardised units; variance: latent + noise) back in data units.
+  auto to_data = [&](const auto& pmean, double variance, double* out, double* var) {
+    for (int r = 0; r < R; ++r) {
+      const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
+      out[r] = pmean(r) * sd[c] + mean[c];
+      if (var != nullptr) var[r] = variance * sd[c] * sd[c];
+    }
+  };
   auto predict_data = [&](const double* x, ogpoe::FusionRule rule, double* out,
                           double* var = nullptr) {
     const auto p = model->predict(x, rule);
-    for (int r = 0; r < R; ++r) {
-      const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
-      out[r] = p.mean(r) * sd[c] + mean[c];
-      if (var != nullptr) var[r] = p.variance() * sd[c] * sd[c];
-    }
+    to_data(p.mean, p.variance(), out, var);
   };
 
   std::vector<double> upd, upd_cpu, nupd, fit_cpu;
@@ -415,13 +419,8 @@ StreamResult run_stream(const DataSet& ds, const StreamOptions& o) {
       double x[kInputs];
       for (int d = 0; d < kInputs; ++d) x[d] = ds.test.row(i)[d];
       const auto p = model->predict_global(x);
-      for (int r = 0; r < R; ++r) {
-        const auto c = static_cast<std::size_t>(kInputs + o.joints[static_cast<std::size_t>(r)]);
-        P[static_cast<std::size_t>(i) * R + static_cast<std::size_t>(r)] =
-            p.mean(r) * sd[c] + mean[c];
-        V[static_cast<std::size_t>(i) * R + static_cast<std::size_t>(r)] =
-            (p.latent_variance + p.noise_variance) * sd[c] * sd[c];
-      }
+      to_data(p.mean, p.latent_variance + p.noise_variance, &P[static_cast<std::size_t>(i) * R],
+              &V[static_cast<std::size_t>(i) * R]);
     }
     res.fusion_scores.emplace_back("global-only", score(ds, o.joints, P, &V));
     res.global_theta.push_back(g.log_sf2);

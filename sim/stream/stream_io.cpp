@@ -301,7 +301,7 @@ bool parse_stream_args(int argc, char** argv, StreamArgs& a, std::string& error,
   if (a.targets.empty()) a.targets.push_back(a.dim + 1);
   if (a.init < 0) a.init = 2 * a.M;
   if (a.global_rebuild == kGlobalRebuildUnset)
-    a.global_rebuild = std::max(1, static_cast<int>(ogpoe::default_warm_up(a.dim) / 4));
+    a.global_rebuild = static_cast<int>(ogpoe::default_global_rebuild(a.dim));
   if (a.global_rebuild < 0) {
     error = "--global-rebuild must be >= 0 (0: only with the fits)";
     return false;

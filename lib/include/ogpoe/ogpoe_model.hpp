@@ -157,7 +157,7 @@ struct OgpoeConfig {
   /// then, every this many samples (a job like a fit: BatchReport::hyper_fit_requested; 29 ms of
   /// the job's thread at G = 256, D = 21). 0: only with the fits, at W and each doubling. The
   /// default W / 4 (250 at D = 21): docs/results/robots.md, "The global expert".
-  std::int64_t global_rebuild_samples = kDefaultWarmUp / 4 > 0 ? kDefaultWarmUp / 4 : 1;
+  std::int64_t global_rebuild_samples = default_global_rebuild(D);
 };
 
 /// The opening radius under CapacityPolicy::GrowRadius with `count` of `limit` clusters in use:
@@ -583,9 +583,10 @@ OgpoeModel<D, M, R, K, MaxBatch>::fused_predict(
     ops[i].prior_variance = p.prior_variance;
     ops[i].noise_variance = p.noise_variance;
   }
-  if (global != nullptr && global->active() && used > 0) {
-    // The global expert joins the weighted rules (gPoE, PoE, BCM, rBCM); NLE and MoE are rules
-    // over the clusters and leave it out.
+  // The global expert joins the weighted rules (gPoE, PoE, BCM, rBCM); NLE and MoE are rules
+  // over the clusters and leave it out (and do not pay its O(G^2) predict).
+  const bool weighted = rule != FusionRule::NLE && rule != FusionRule::MoE;
+  if (weighted && global != nullptr && global->active() && used > 0) {
     const GpPrediction<R> p = global->predict(xs);
     ExpertOpinion<R>& o = ops[used];
     o.mean = p.mean;
@@ -598,7 +599,7 @@ OgpoeModel<D, M, R, K, MaxBatch>::fused_predict(
     double r = 1.0;
     for (int i = 0; i < used; ++i) r = std::fmin(r, ops[i].latent_variance / ops[i].prior_variance);
     o.weight = global_gate > 0.0 ? std::pow(r, global_gate) : 1.0;
-    if (rule != FusionRule::NLE && rule != FusionRule::MoE) ++used;
+    ++used;
   }
   Prediction out = fuse(ops, used, rule, lambda);
   if (mean_fn.active()) {
@@ -939,18 +940,9 @@ template <int D, int M, int R, int K, int MaxBatch>
 void OgpoeModel<D, M, R, K, MaxBatch>::offer_to_reservoir(int n) noexcept {
   if (!cfg_.shared_hyper_from_reservoir) return;
   const std::int64_t capacity = reservoir_capacity(cfg_);
-  if (cfg_.fit.forgetting < 1.0) {
-    for (int i = 0; i < n; ++i) {
-      const auto slot = static_cast<Eigen::Index>(counters_.reservoir_seen % capacity);
-      ++counters_.reservoir_seen;
-      Xr_.col(slot) = Xs_.col(i);
-      Yr_.col(slot) = Ys_.col(i);
-      if (counters_.reservoir_fill < capacity) ++counters_.reservoir_fill;
-    }
-    return;
-  }
+  const bool window = cfg_.fit.forgetting < 1.0;
   for (int i = 0; i < n; ++i) {
-    std::int64_t slot = counters_.reservoir_seen;
+    std::int64_t slot = window ? counters_.reservoir_seen % capacity : counters_.reservoir_seen;
     if (slot >= capacity) {
       std::uint64_t z = static_cast<std::uint64_t>(counters_.reservoir_rng) + 0x9E3779B97F4A7C15ull;
       counters_.reservoir_rng = static_cast<std::int64_t>(z);
