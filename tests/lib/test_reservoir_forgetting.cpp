@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ogpoe/ogpoe_model.hpp"
+#include "ogpoe/shapes/2x20x1x200.hpp"  // the precompiled shape: not instantiated here
 
 namespace {
 
